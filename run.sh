@@ -12,6 +12,7 @@ cd "$(dirname "$0")"
 PACKAGES=(
   cmake g++ make pkg-config
   libeigen3-dev libhdf5-dev libembree-dev libcli11-dev libtomlplusplus-dev nlohmann-json3-dev
+  libssl-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   clang
   python3-h5py python3-numpy python3-torch

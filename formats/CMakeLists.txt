@@ -17,5 +17,8 @@ target_include_directories(mocapforge_formats SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS
 # h5_file.cc deflates shard chunks itself (parallel compression, H5Dwrite_chunk).
 find_package(ZLIB REQUIRED)
 target_link_libraries(mocapforge_formats PRIVATE ZLIB::ZLIB)
+# sha256.cc hashes with libcrypto (Debian libssl-dev; sha256.h says why).
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
+target_link_libraries(mocapforge_formats PRIVATE OpenSSL::Crypto)
 # toml++ stays inside config.cc.
 target_link_libraries(mocapforge_formats PRIVATE tomlplusplus::tomlplusplus)

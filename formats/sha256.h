@@ -1,10 +1,16 @@
 // SHA-256 (FIPS 180-4) of byte strings and files, as lowercase hex: the content hashes of the
 // work-directory cache and the dataset manifest. Thread-safe (no shared state).
+//
+// The compression function is OpenSSL's libcrypto (EVP, Debian libssl-dev): it uses the x86
+// SHA extensions or AVX2 where the CPU has them, about 1.3 GB/s on the reference machine
+// against 0.2 GB/s for a portable C++ loop. The manifest hashes every shard, tens of GB on a
+// large build, so this was a third of the shard stage's CPU time (bench/README.md).
 #pragma once
 
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <string_view>
 
@@ -15,17 +21,21 @@ namespace mocapforge::formats {
 class Sha256 {
  public:
   Sha256();
+  ~Sha256();
+  Sha256(Sha256&&) noexcept;
+  Sha256& operator=(Sha256&&) noexcept;
+  Sha256(const Sha256&) = delete;
+  Sha256& operator=(const Sha256&) = delete;
+
   void Update(const void* data, std::size_t size);
   void Update(std::string_view text) { Update(text.data(), text.size()); }
+  // The digest of everything updated so far; afterwards the hasher starts again, empty.
   std::array<std::uint8_t, 32> Finish();
   std::string FinishHex();
 
  private:
-  void Block(const std::uint8_t* block);
-  std::array<std::uint32_t, 8> state_;
-  std::array<std::uint8_t, 64> buffer_{};
-  std::size_t buffered_ = 0;
-  std::uint64_t total_bytes_ = 0;
+  struct Context;
+  std::unique_ptr<Context> ctx_;
 };
 
 std::string Sha256Hex(std::string_view data);
