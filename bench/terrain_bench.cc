@@ -39,6 +39,7 @@
 #include "pipeline/raw_clip.h"
 #include "pipeline/raycaster.h"
 #include "pipeline/terrain_fitter.h"
+#include "tests/support/synthetic_walk.h"
 
 #ifndef MOCAPFORGE_CORPUS_DIR
 #define MOCAPFORGE_CORPUS_DIR "../shared/corpus"
@@ -109,131 +110,10 @@ World& TheWorld() {
   return *world;
 }
 
-// ---- synthetic walks (as in tests/pipeline/raycaster_test.cc) ----------------------------
-
-struct Walk {
-  std::vector<Eigen::Vector2d> xz;
-  std::vector<bool> down;
-  std::vector<double> lift_m;
-  std::vector<int> plant;
-};
-
-Walk MakeWalk(std::uint64_t seed, double duration_s, int stride) {
-  features::TerrainRng rng(seed);
-  const double fps = 60.0;
-  const double speed = rng.Uniform(1.0, 1.6);
-  const double period = rng.Uniform(0.5, 0.6);
-  const int pad = static_cast<int>(3 * fps);
-  const int frames = static_cast<int>(duration_s * fps);
-  std::vector<Eigen::Vector2d> path;
-  std::vector<double> heading;
-  Eigen::Vector2d p(0.0, 0.0);
-  double theta = rng.Uniform(0.0, 2.0 * std::numbers::pi), omega = 0.0;
-  for (int f = -pad; f < frames + pad; ++f) {
-    if (f % 60 == 0) omega = rng.Uniform(-0.5, 0.5);
-    path.push_back(p);
-    heading.push_back(theta);
-    theta += omega / fps;
-    p += speed / fps * Eigen::Vector2d(std::sin(theta), std::cos(theta));
-  }
-  auto at = [&](double t) {
-    return static_cast<std::size_t>(std::clamp(static_cast<int>(std::lround(t * fps)) + pad, 0,
-                                               static_cast<int>(path.size()) - 1));
-  };
-  auto plant = [&](int side, int k, Eigen::Vector2d* heel, Eigen::Vector2d* toe) {
-    const std::size_t i = at((2 * k + side) * period + 0.6 * period);
-    const Eigen::Vector2d forward(std::sin(heading[i]), std::cos(heading[i]));
-    const Eigen::Vector2d left(forward.y(), -forward.x());
-    *heel = path[i] + (side == 0 ? 0.1 : -0.1) * left;
-    *toe = *heel + 0.15 * forward;
-  };
-  Walk w;
-  const double stance = 1.25 * period;
-  for (int f = 0; f < frames; f += stride) {
-    const double t = f / fps;
-    for (int side = 0; side < 2; ++side) {
-      const double local = t - side * period;
-      const int k = static_cast<int>(std::floor(local / (2 * period)));
-      const double tau = local - 2 * k * period;
-      Eigen::Vector2d heel, toe;
-      plant(side, k, &heel, &toe);
-      const int step = 2 * k + side;
-      if (tau < stance) {
-        const bool heel_down = tau<0.7 * stance, toe_down = tau> 0.15 * stance;
-        w.xz.push_back(heel);
-        w.down.push_back(heel_down);
-        w.lift_m.push_back(heel_down ? 0.0 : 0.01 + 0.05 * (tau - 0.7 * stance) / (0.3 * stance));
-        w.plant.push_back(step);
-        w.xz.push_back(toe);
-        w.down.push_back(toe_down);
-        w.lift_m.push_back(toe_down ? 0.0 : 0.01 + 0.02 * (1.0 - tau / (0.15 * stance)));
-        w.plant.push_back(step + 100000);
-      } else {
-        Eigen::Vector2d heel1, toe1;
-        plant(side, k + 1, &heel1, &toe1);
-        const double s = (tau - stance) / (2 * period - stance);
-        const double arc = 0.02 + 0.08 * std::sin(std::numbers::pi * s);
-        for (int j = 0; j < 2; ++j) {
-          const Eigen::Vector2d a = j == 0 ? heel : toe, b = j == 0 ? heel1 : toe1;
-          w.xz.push_back(a + s * (b - a));
-          w.down.push_back(false);
-          w.lift_m.push_back(arc);
-          w.plant.push_back(-1);
-        }
-      }
-    }
-  }
-  return w;
-}
-
-FootSamples WalkOn(const Walk& w, const std::vector<double>& ground, double noise_m,
-                   std::uint64_t seed) {
-  features::TerrainRng rng(seed);
-  std::vector<double> step_noise(200002);
-  for (double& n : step_noise) n = rng.Uniform(-noise_m, noise_m);
-  FootSamples feet;
-  for (std::size_t i = 0; i < w.xz.size(); ++i) {
-    if (w.down[i]) {
-      feet.contact_xz.push_back(w.xz[i]);
-      feet.contact_y.push_back(ground[i] + step_noise[static_cast<std::size_t>(w.plant[i])]);
-    } else {
-      feet.free_xz.push_back(w.xz[i]);
-      feet.free_y.push_back(ground[i] + w.lift_m[i] + rng.Uniform(-noise_m, noise_m));
-    }
-  }
-  return feet;
-}
-
-// Segment s: even s on a patch of the sources, odd s on a tilted, slightly bumpy floor.
+// Segment s: tests/support/synthetic_walk.h (BenchSegment), even s on a patch of the
+// sources, odd s on a tilted, slightly bumpy floor.
 FootSamples SyntheticSegment(int s, const std::vector<Placement>& placements) {
-  const World& world = TheWorld();
-  const Walk walk = MakeWalk(500 + static_cast<std::uint64_t>(s), 4.0, 2);
-  features::TerrainRng rng(900 + static_cast<std::uint64_t>(s));
-  std::vector<double> ground(walk.xz.size());
-  if (s % 2 == 0) {
-    // A patch under which the walk is not flat (foot-down heights spanning >= 10 cm).
-    FootSamples probe;
-    probe.contact_xz = walk.xz;
-    probe.contact_y.assign(walk.xz.size(), 0.0);
-    const Eigen::Vector2d origin = pipeline::SegmentOrigin(probe);
-    std::vector<Eigen::Vector2d> patch = walk.xz;
-    for (Eigen::Vector2d& q : patch) q -= origin;
-    for (;;) {
-      const Placement& truth = placements[rng.Below(static_cast<std::uint32_t>(placements.size()))];
-      world.casters[0]->HeightsUnderPlacement(truth, patch, ground, nullptr);
-      const auto [lo, hi] = std::minmax_element(ground.begin(), ground.end());
-      if (*hi - *lo >= 0.1) break;
-    }
-  } else {
-    const double gx = rng.Uniform(-0.05, 0.05), gz = rng.Uniform(0.03, 0.08);
-    const double bump = rng.Uniform(0.0, 0.02), phase = rng.Uniform(0.0, 6.0);
-    for (std::size_t i = 0; i < walk.xz.size(); ++i) {
-      const Eigen::Vector2d& q = walk.xz[i];
-      ground[i] =
-          gx * q.x() + gz * q.y() + bump * std::sin(1.3 * q.x() + phase) * std::cos(0.9 * q.y());
-    }
-  }
-  return WalkOn(walk, ground, 0.003, 77 + static_cast<std::uint64_t>(s));
+  return mocapforge::testing::BenchSegment(s, *TheWorld().casters[0], placements);
 }
 
 // 4 s windows every second of the corpus clip cmu/01_01, foot points at 30 fps.
