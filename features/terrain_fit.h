@@ -130,10 +130,14 @@ struct FitOptions {
   // A pass is skipped when it has 0 points or would keep every placement it is given.
   // exhaustive = true skips both (every placement on every point).
   bool exhaustive = false;
+  // Defaults tuned on 20 synthetic walks and 19 real flat-floor windows against 20,000
+  // placements (docs/terrain.md, "Pruning"): keeping 15% after the prefilter and 192 after
+  // pass 2 is 11% faster than 25% and 128, with the same top 10 on every synthetic walk and
+  // pruned top-10 scores at least as close to the exhaustive ones on the real windows.
   int prefilter_points = 16;
-  double prefilter_keep_fraction = 0.25;  // in (0, 1]
+  double prefilter_keep_fraction = 0.15;  // in (0, 1]
   int coarse_points = 32;
-  int coarse_keep = 128;         // >= k
+  int coarse_keep = 192;         // >= k
   double free_weight = 1.0;      // weight of the mean squared depth of free feet below ground
   double airborne_weight = 1.0;  // weight of the mean squared rise above the jump limit
   // A segment whose foot-down heights span less than this (m) is flat: one variant, a plane

@@ -1,5 +1,12 @@
 // Embree 3 terrain ray caster (pipeline/raycaster.h). The only file that includes Embree.
 //
+// A heightmap's full-detail scene is an Embree grid (RTC_GEOMETRY_TYPE_GRID): measured on the
+// generated maps (513 x 513 samples), its rays are 17% faster than the same surface as a
+// triangle mesh and its scene builds 12x faster (16 ms against 200 ms a map). Embree splits
+// each grid quad along its (1, 0)-(0, 1) diagonal, so the vertices are stored with x reversed
+// (column a of the grid is sample ix = width - 1 - a): the surface is then the documented
+// triangulation, split along (ix, iz)-(ix + 1, iz + 1).
+//
 // Each batch of rays is sorted by the Morton code of its xz in the source's frame (LSD radix
 // sort), so consecutive rays are neighbours on the ground and a 16-ray packet walks one
 // small part of the BVH; measured on the terrain benchmark this is 3x faster than casting in
@@ -60,9 +67,14 @@ struct Source {
   int width = 0, depth = 0;
   double cell_m = 1.0, inv_cell_m = 1.0;
   // Buffers shared with Embree: vertices xyz in the local frame (+1 float of padding, since
-  // Embree reads 16 bytes at the last vertex) and triangle indices.
+  // Embree reads 16 bytes at the last vertex) and, for meshes, triangle indices. A heightmap's
+  // sample (ix, iz) is vertex HeightmapVertex(ix, iz): rows of z, x reversed in each row.
   std::vector<float> vertices;
   std::vector<std::uint32_t> indices;
+  std::size_t HeightmapVertex(int ix, int iz) const {
+    return static_cast<std::size_t>(iz) * static_cast<std::size_t>(width) +
+           static_cast<std::size_t>(width - 1 - ix);
+  }
   // The coarse level of detail of a heightmap (null if none): an Embree grid over every
   // coarse_factor-th sample, vertices shared with Embree.
   SceneHandle coarse_scene;
@@ -74,24 +86,26 @@ struct Source {
   double morton_min_x = 0.0, morton_min_z = 0.0, morton_scale_x = 0.0, morton_scale_z = 0.0;
 };
 
-// Height of `source`'s triangle `prim` at local (x, z), in double. NaN for a (near) vertical
-// mesh triangle, where the caller falls back to the ray distance.
+// Height of `source`'s surface at local (x, z), in double: for a mesh on its triangle `prim`
+// (NaN for a (near) vertical triangle, where the caller falls back to the ray distance); for a
+// heightmap on the triangle of the cell under (x, z) (a vertical ray hits the surface right
+// below its origin; on a cell edge both sides agree), whatever `prim` is.
 double TriangleHeight(const Source& s, unsigned prim, double x, double z) {
   if (s.info.kind == SourceKind::kHeightmap) {
-    const unsigned cells_x = static_cast<unsigned>(s.width - 1);
-    const unsigned cell = prim >> 1;
-    const unsigned iz = cell / cells_x;
-    const unsigned ix = cell - iz * cells_x;
-    const std::size_t a = static_cast<std::size_t>(iz) * s.width + ix;
-    const double h00 = s.vertices[3 * a + 1];
-    const double h10 = s.vertices[3 * (a + 1) + 1];
-    const double h01 = s.vertices[3 * (a + s.width) + 1];
-    const double h11 = s.vertices[3 * (a + s.width + 1) + 1];
-    const double u = x * s.inv_cell_m - ix;
-    const double w = z * s.inv_cell_m - iz;
-    // Triangle 0 = (ix, iz), (ix, iz+1), (ix+1, iz+1): w >= u; triangle 1 = (ix, iz),
-    // (ix+1, iz+1), (ix+1, iz): u >= w.
-    if ((prim & 1u) == 0) return h00 + u * (h11 - h01) + w * (h01 - h00);
+    const double fx = x * s.inv_cell_m, fz = z * s.inv_cell_m;
+    // Clamped: retried rays at the outer edge may be a hair outside.
+    const int ix = std::clamp(static_cast<int>(std::floor(fx)), 0, s.width - 2);
+    const int iz = std::clamp(static_cast<int>(std::floor(fz)), 0, s.depth - 2);
+    auto height = [&](int dx, int dz) {
+      return static_cast<double>(s.vertices[3 * s.HeightmapVertex(ix + dx, iz + dz) + 1]);
+    };
+    const double h00 = height(0, 0), h10 = height(1, 0), h01 = height(0, 1),
+                 h11 = height(1, 1);
+    const double u = fx - ix;
+    const double w = fz - iz;
+    // Triangle (ix, iz), (ix, iz+1), (ix+1, iz+1) where w >= u; (ix, iz), (ix+1, iz+1),
+    // (ix+1, iz) where u >= w.
+    if (w >= u) return h00 + u * (h11 - h01) + w * (h01 - h00);
     return h00 + u * (h10 - h00) + w * (h11 - h10);
   }
   const std::uint32_t* t = &s.indices[3 * static_cast<std::size_t>(prim)];
@@ -238,14 +252,41 @@ struct TerrainRaycaster::Impl {
     s->scene.reset(scene);
     rtcSetSceneFlags(scene, RTC_SCENE_FLAG_ROBUST);
     rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_MEDIUM);
-    RTCGeometry geometry = rtcNewGeometry(device.get(), RTC_GEOMETRY_TYPE_TRIANGLE);
+    const bool grid = s->info.kind == SourceKind::kHeightmap;
+    RTCGeometry geometry =
+        rtcNewGeometry(device.get(), grid ? RTC_GEOMETRY_TYPE_GRID : RTC_GEOMETRY_TYPE_TRIANGLE);
     if (geometry == nullptr) return TakeErrors(s->name);
     const std::size_t vertex_count = (s->vertices.size() - 1) / 3;
     rtcSetSharedGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
                                s->vertices.data(), 0, 3 * sizeof(float), vertex_count);
-    rtcSetSharedGeometryBuffer(geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                               s->indices.data(), 0, 3 * sizeof(std::uint32_t),
-                               s->indices.size() / 3);
+    if (grid) {
+      // Tiles of at most kMaxGridSamples samples a side (RTCGrid's 16-bit sizes), sharing
+      // their edge samples.
+      constexpr int kMaxGridSamples = 32767;
+      auto starts = [](int samples) {
+        std::vector<int> begin;
+        for (int b = 0; b < samples - 1; b += kMaxGridSamples - 1) begin.push_back(b);
+        return begin;
+      };
+      const std::vector<int> as = starts(s->width), bs = starts(s->depth);
+      auto* g = static_cast<RTCGrid*>(rtcSetNewGeometryBuffer(
+          geometry, RTC_BUFFER_TYPE_GRID, 0, RTC_FORMAT_GRID, sizeof(RTCGrid),
+          as.size() * bs.size()));
+      if (g == nullptr) return TakeErrors(s->name);
+      for (int b : bs) {
+        for (int a : as) {
+          g->startVertexID = static_cast<unsigned>(static_cast<std::size_t>(b) * s->width + a);
+          g->stride = static_cast<unsigned>(s->width);
+          g->width = static_cast<unsigned short>(std::min(kMaxGridSamples, s->width - a));
+          g->height = static_cast<unsigned short>(std::min(kMaxGridSamples, s->depth - b));
+          ++g;
+        }
+      }
+    } else {
+      rtcSetSharedGeometryBuffer(geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                 s->indices.data(), 0, 3 * sizeof(std::uint32_t),
+                                 s->indices.size() / 3);
+    }
     rtcCommitGeometry(geometry);
     rtcAttachGeometryByID(scene, geometry, 0);
     rtcReleaseGeometry(geometry);
@@ -256,12 +297,12 @@ struct TerrainRaycaster::Impl {
       s->coarse_scene.reset(coarse);
       rtcSetSceneFlags(coarse, RTC_SCENE_FLAG_ROBUST);
       rtcSetSceneBuildQuality(coarse, RTC_BUILD_QUALITY_MEDIUM);
-      RTCGeometry grid = rtcNewGeometry(device.get(), RTC_GEOMETRY_TYPE_GRID);
-      if (grid == nullptr) return TakeErrors(s->name);
-      rtcSetSharedGeometryBuffer(grid, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+      RTCGeometry coarse_grid = rtcNewGeometry(device.get(), RTC_GEOMETRY_TYPE_GRID);
+      if (coarse_grid == nullptr) return TakeErrors(s->name);
+      rtcSetSharedGeometryBuffer(coarse_grid, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
                                  s->coarse_vertices.data(), 0, 3 * sizeof(float),
                                  (s->coarse_vertices.size() - 1) / 3);
-      auto* g = static_cast<RTCGrid*>(rtcSetNewGeometryBuffer(grid, RTC_BUFFER_TYPE_GRID, 0,
+      auto* g = static_cast<RTCGrid*>(rtcSetNewGeometryBuffer(coarse_grid, RTC_BUFFER_TYPE_GRID, 0,
                                                               RTC_FORMAT_GRID, sizeof(RTCGrid), 1));
       if (g != nullptr) {
         g->startVertexID = 0;
@@ -269,9 +310,9 @@ struct TerrainRaycaster::Impl {
         g->width = static_cast<unsigned short>(s->coarse_width);
         g->height = static_cast<unsigned short>(s->coarse_depth);
       }
-      rtcCommitGeometry(grid);
-      rtcAttachGeometryByID(coarse, grid, 0);
-      rtcReleaseGeometry(grid);
+      rtcCommitGeometry(coarse_grid);
+      rtcAttachGeometryByID(coarse, coarse_grid, 0);
+      rtcReleaseGeometry(coarse_grid);
       if (Status st = TakeErrors(s->name); !st.ok()) return st;
     }
     // Ray set-up and Morton quantisation in the local frame.
@@ -548,13 +589,13 @@ Status TerrainRaycaster::AddHeightmap(const formats::Heightmap& map, std::string
   double min_y = kInf, max_y = -kInf;
   for (int iz = 0; iz < map.depth; ++iz) {
     for (int ix = 0; ix < map.width; ++ix) {
-      const std::size_t v = static_cast<std::size_t>(iz) * map.width + ix;
-      const float h = map.heights[v];
+      const float h = map.heights[static_cast<std::size_t>(iz) * map.width + ix];
       if (!std::isfinite(h)) {
         return Status::Error(ErrorKind::kBadInput, where + ": height at row " +
                                                        std::to_string(iz + 1) + ", column " +
                                                        std::to_string(ix + 1) + " is not finite");
       }
+      const std::size_t v = s->HeightmapVertex(ix, iz);
       s->vertices[3 * v] = static_cast<float>(ix * map.cell_m);
       s->vertices[3 * v + 1] = h;
       s->vertices[3 * v + 2] = static_cast<float>(iz * map.cell_m);
@@ -564,7 +605,6 @@ Status TerrainRaycaster::AddHeightmap(const formats::Heightmap& map, std::string
   }
   s->info.min_y = min_y;
   s->info.max_y = max_y;
-  s->indices.reserve(static_cast<std::size_t>(3 * triangles));
   // The coarse level of detail: samples 0, f, 2f, ... and the last one along each axis.
   const int factor = impl_->options.coarse_cell_m > 0.0
                          ? static_cast<int>(std::floor(impl_->options.coarse_cell_m / map.cell_m))
@@ -584,20 +624,13 @@ Status TerrainRaycaster::AddHeightmap(const formats::Heightmap& map, std::string
       s->coarse_vertices.reserve(3 * xs.size() * zs.size() + 1);
       for (int iz : zs) {
         for (int ix : xs) {
-          const std::size_t v = static_cast<std::size_t>(iz) * map.width + ix;
+          const std::size_t v = s->HeightmapVertex(ix, iz);
           s->coarse_vertices.insert(
               s->coarse_vertices.end(),
               {s->vertices[3 * v], s->vertices[3 * v + 1], s->vertices[3 * v + 2]});
         }
       }
       s->coarse_vertices.push_back(0.0f);
-    }
-  }
-  const auto w = static_cast<std::uint32_t>(map.width);
-  for (std::uint32_t iz = 0; iz + 1 < static_cast<std::uint32_t>(map.depth); ++iz) {
-    for (std::uint32_t ix = 0; ix + 1 < w; ++ix) {
-      const std::uint32_t a = iz * w + ix, b = a + 1, c = a + w, d = c + 1;
-      s->indices.insert(s->indices.end(), {a, c, d, a, d, b});
     }
   }
   return impl_->AddSource(std::move(s));

@@ -1,7 +1,8 @@
 // Terrain height queries by Embree 3 ray casts (DESIGN.md section 4): one scene per terrain
-// source (a heightmap as two triangles per cell, or a validated triangle mesh), built once in
-// robust mode; a patch placement is applied to the rays, never by building a scene. This
-// header hides Embree (pimpl): raycaster.cc is the only file that includes its headers.
+// source (a heightmap as an Embree grid, two triangles per cell; or a validated triangle
+// mesh), built once in robust mode; a patch placement is applied to the rays, never by
+// building a scene. This header hides Embree (pimpl): raycaster.cc is the only file that
+// includes its headers.
 //
 // Frames and units: metres, Y up. Heights() takes xz in the source's frame (a heightmap's
 // frame has its sample (ix, iz) at origin + (ix, iz) * cell_m); the placement variants take

@@ -27,6 +27,7 @@
 #include "formats/obj_mesh.h"
 #include "pipeline/raw_clip.h"
 #include "pipeline/terrain_fitter.h"
+#include "tests/support/synthetic_walk.h"
 
 namespace mocapforge::pipeline {
 namespace {
@@ -192,6 +193,52 @@ TEST(Raycaster, RejectsNaNAndDegenerateTriangles) {
 }
 
 // ---- bilinear lookup vs ray cast ---------------------------------------------------------
+
+TEST(Raycaster, EmbreeSurfaceIsTheDocumentedTriangulation) {
+  // The heights are re-evaluated on the grid in double, so this checks the surface Embree
+  // itself intersects: a source without a coarse level answers Detail::kCoarse from its full
+  // scene with the float ray distance. On a rough map the two diagonals of a cell differ by up
+  // to half a metre, so a grid built with the other split fails by far more than float error.
+  Heightmap h;
+  h.width = 33;
+  h.depth = 29;
+  h.cell_m = 0.1;
+  h.origin_x = 2.0;
+  h.origin_z = -5.0;
+  features::TerrainRng rng(19);
+  for (int i = 0; i < h.width * h.depth; ++i) {
+    h.heights.push_back(static_cast<float>(rng.Uniform(-0.5, 0.5)));
+  }
+  RaycasterOptions options;
+  options.coarse_cell_m = 0.0;  // no coarse level: kCoarse queries the full scene
+  TerrainRaycaster rc(options);
+  ASSERT_TRUE(rc.AddHeightmap(h).ok());
+  ASSERT_TRUE(rc.Commit().ok());
+  ASSERT_EQ(rc.source(0).coarse_factor, 1);
+  std::vector<Eigen::Vector2d> xz;
+  for (int i = 0; i < 4000; ++i) {
+    xz.emplace_back(rng.Uniform(h.origin_x, h.max_x()), rng.Uniform(h.origin_z, h.max_z()));
+  }
+  std::vector<double> exact(xz.size()), ray(xz.size());
+  rc.Heights(0, xz, exact, nullptr, Detail::kFull);
+  rc.Heights(0, xz, ray, nullptr, Detail::kCoarse);
+  double worst_other_diagonal = 0.0;
+  for (std::size_t i = 0; i < xz.size(); ++i) {
+    ASSERT_NEAR(exact[i], TriangulatedHeight(h, xz[i].x(), xz[i].y()), 1e-9) << i;
+    ASSERT_NEAR(ray[i], exact[i], 1e-5) << i;  // float ray distance from ~1.5 m above
+    // The other split, (ix+1, iz)-(ix, iz+1), as a measure of what the check can see.
+    const double fx = (xz[i].x() - h.origin_x) / h.cell_m, fz = (xz[i].y() - h.origin_z) / h.cell_m;
+    const int ix = std::min(static_cast<int>(fx), h.width - 2);
+    const int iz = std::min(static_cast<int>(fz), h.depth - 2);
+    const double u = fx - ix, w = fz - iz;
+    const double h00 = h.Sample(ix, iz), h10 = h.Sample(ix + 1, iz);
+    const double h01 = h.Sample(ix, iz + 1), h11 = h.Sample(ix + 1, iz + 1);
+    const double other = u + w <= 1.0 ? h00 + u * (h10 - h00) + w * (h01 - h00)
+                                       : h11 + (1.0 - u) * (h01 - h11) + (1.0 - w) * (h10 - h11);
+    worst_other_diagonal = std::max(worst_other_diagonal, std::fabs(other - exact[i]));
+  }
+  EXPECT_GT(worst_other_diagonal, 0.1);
+}
 
 TEST(Raycaster, AgreesWithBilinearAtVerticesEdgesAndCentres) {
   // A random heightmap: the triangulation (diagonal (ix, iz)-(ix+1, iz+1)) and the bilinear
@@ -385,126 +432,11 @@ TEST(Raycaster, ConcurrentQueriesAgree) {
 
 // ---- fitting -----------------------------------------------------------------------------
 
-// A synthetic walk, the points of its four contact joints (left heel, left toe, right heel,
-// right toe) every `stride` frames at 60 fps: a path of random speed and turning, alternating
-// steps with double support, heels down for the first 70% of stance and toes for the last
-// 85%, swing arcs of 8 cm. Heights are filled in later from a ground.
-struct Walk {
-  std::vector<Eigen::Vector2d> xz;
-  std::vector<bool> down;
-  std::vector<double> lift_m;  // above the ground, free points
-  std::vector<int> plant;      // contact points: which footstep (for a per-step noise)
-};
-
-Walk MakeWalk(std::uint64_t seed, const Eigen::Vector2d& start, double duration_s, int stride) {
-  features::TerrainRng rng(seed);
-  const double fps = 60.0;
-  const double speed = rng.Uniform(1.0, 1.6);
-  const double period = rng.Uniform(0.5, 0.6);  // one step
-  const int pad = static_cast<int>(3 * fps);
-  const int frames = static_cast<int>(duration_s * fps);
-  // Path sampled from -pad to frames + pad.
-  std::vector<Eigen::Vector2d> path;
-  std::vector<double> heading;
-  Eigen::Vector2d p = start;
-  double theta = rng.Uniform(0.0, 2.0 * std::numbers::pi), omega = 0.0;
-  for (int f = -pad; f < frames + pad; ++f) {
-    if (f % 60 == 0) omega = rng.Uniform(-0.5, 0.5);
-    path.push_back(p);
-    heading.push_back(theta);
-    theta += omega / fps;
-    p += speed / fps * Eigen::Vector2d(std::sin(theta), std::cos(theta));
-  }
-  auto at = [&](double t) {
-    const int i = std::clamp(static_cast<int>(std::lround(t * fps)) + pad, 0,
-                             static_cast<int>(path.size()) - 1);
-    return static_cast<std::size_t>(i);
-  };
-  // Footstep k of foot `side` starts at (2k + side) * period and lasts 1.25 periods.
-  auto plant = [&](int side, int k, Eigen::Vector2d* heel, Eigen::Vector2d* toe) {
-    const double t = (2 * k + side) * period + 0.6 * period;
-    const std::size_t i = at(t);
-    const Eigen::Vector2d forward(std::sin(heading[i]), std::cos(heading[i]));
-    const Eigen::Vector2d left(forward.y(), -forward.x());
-    *heel = path[i] + (side == 0 ? 0.1 : -0.1) * left;
-    *toe = *heel + 0.15 * forward;
-  };
-  Walk w;
-  const double stance = 1.25 * period;
-  for (int f = 0; f < frames; f += stride) {
-    const double t = f / fps;
-    for (int side = 0; side < 2; ++side) {
-      const double local = t - side * period;
-      const int k = static_cast<int>(std::floor(local / (2 * period)));
-      const double tau = local - 2 * k * period;
-      Eigen::Vector2d heel, toe;
-      plant(side, k, &heel, &toe);
-      const int step = 2 * k + side;
-      if (tau < stance) {
-        const bool heel_down = tau < 0.7 * stance;
-        const bool toe_down = tau > 0.15 * stance;
-        w.xz.push_back(heel);
-        w.down.push_back(heel_down);
-        w.lift_m.push_back(heel_down ? 0.0 : 0.01 + 0.05 * (tau - 0.7 * stance) / (0.3 * stance));
-        w.plant.push_back(step);
-        w.xz.push_back(toe);
-        w.down.push_back(toe_down);
-        w.lift_m.push_back(toe_down ? 0.0 : 0.01 + 0.02 * (1.0 - tau / (0.15 * stance)));
-        w.plant.push_back(step + 100000);
-      } else {
-        Eigen::Vector2d heel1, toe1;
-        plant(side, k + 1, &heel1, &toe1);
-        const double s = (tau - stance) / (2 * period - stance);
-        const double arc = 0.02 + 0.08 * std::sin(std::numbers::pi * s);
-        for (int j = 0; j < 2; ++j) {
-          const Eigen::Vector2d a = j == 0 ? heel : toe, b = j == 0 ? heel1 : toe1;
-          w.xz.push_back(a + s * (b - a));
-          w.down.push_back(false);
-          w.lift_m.push_back(arc);
-          w.plant.push_back(-1);
-        }
-      }
-    }
-  }
-  return w;
-}
-
-// Foot samples of a walk over a ground given at every point; noise per footstep on the
-// contacts (a planted foot's error is a bias, not jitter) and per point on free feet.
-FootSamples WalkOn(const Walk& w, const std::vector<double>& ground, double noise_m,
-                   std::uint64_t seed) {
-  features::TerrainRng rng(seed);
-  std::vector<double> step_noise(200002);
-  for (double& n : step_noise) n = rng.Uniform(-noise_m, noise_m);
-  FootSamples feet;
-  for (std::size_t i = 0; i < w.xz.size(); ++i) {
-    if (w.down[i]) {
-      feet.contact_xz.push_back(w.xz[i]);
-      feet.contact_y.push_back(ground[i] + step_noise[static_cast<std::size_t>(w.plant[i])]);
-    } else {
-      feet.free_xz.push_back(w.xz[i]);
-      feet.free_y.push_back(ground[i] + w.lift_m[i] + rng.Uniform(-noise_m, noise_m));
-    }
-  }
-  return feet;
-}
-
-// The walk's origin as FitSegment will compute it (bounding box centre of every point).
-Eigen::Vector2d WalkOrigin(const Walk& w) {
-  FootSamples feet;
-  feet.contact_xz = w.xz;
-  feet.contact_y.assign(w.xz.size(), 0.0);
-  return SegmentOrigin(feet);
-}
-
-std::vector<double> GroundUnder(const TerrainRaycaster& rc, const Placement& p, const Walk& w) {
-  const Eigen::Vector2d origin = WalkOrigin(w);
-  std::vector<Eigen::Vector2d> patch = w.xz;
-  for (Eigen::Vector2d& q : patch) q -= origin;
-  std::vector<double> g(patch.size());
-  rc.HeightsUnderPlacement(p, patch, g, nullptr);
-  return g;
-}
+// Synthetic walks: tests/support/synthetic_walk.h.
+using mocapforge::testing::GroundUnder;
+using mocapforge::testing::MakeSyntheticWalk;
+using mocapforge::testing::SyntheticWalk;
+using mocapforge::testing::WalkOn;
 
 class Fitting : public ::testing::Test {
  protected:
@@ -565,7 +497,7 @@ TEST_F(Fitting, SamplePatchesIsDeterministicAndInside) {
 TEST_F(Fitting, TheTruePatchRanksFirstAmong2000) {
   const int truth = PlacementOn(features::TerrainKind::kHills, 1000);
   ASSERT_GE(truth, 0);
-  const Walk walk = MakeWalk(21, {3.0, -2.0}, 4.0, 2);
+  const SyntheticWalk walk = MakeSyntheticWalk(21, {3.0, -2.0}, 4.0, 2);
   std::vector<double> ground =
       GroundUnder(*rc_, (*placements_)[static_cast<std::size_t>(truth)], walk);
   for (double& g : ground) g += 0.3;  // the capture floor is 0.3 m above the patch's heights
@@ -593,8 +525,8 @@ TEST_F(Fitting, TheTruePatchRanksFirstAmong2000) {
     EXPECT_GE(result.variants[v].score.score, result.variants[v - 1].score.score);
   }
   EXPECT_EQ(result.candidates, 2000);
-  EXPECT_EQ(result.prefiltered, 500);  // a quarter
-  EXPECT_EQ(result.rescored, 128);
+  EXPECT_EQ(result.prefiltered, 300);  // prefilter_keep_fraction 0.15 of 2000
+  EXPECT_EQ(result.rescored, 192);     // coarse_keep
   EXPECT_EQ(result.rays.misses, 0);
 }
 
@@ -602,7 +534,7 @@ TEST_F(Fitting, CorrectionPutsEveryFootOnTheGround) {
   // Walk on one patch with 3 mm of per-step noise; fit against all: every variant, corrected,
   // passes within 1 mm of every foot-down point.
   const int truth = PlacementOn(features::TerrainKind::kRocks, 300);
-  const Walk walk = MakeWalk(22, {-1.0, 4.0}, 4.0, 2);
+  const SyntheticWalk walk = MakeSyntheticWalk(22, {-1.0, 4.0}, 4.0, 2);
   const std::vector<double> ground =
       GroundUnder(*rc_, (*placements_)[static_cast<std::size_t>(truth)], walk);
   const FootSamples feet = WalkOn(walk, ground, 0.003, 2);
@@ -630,7 +562,7 @@ TEST_F(Fitting, CorrectionPutsEveryFootOnTheGround) {
 }
 
 TEST_F(Fitting, FlatSegmentsGetOnePlane) {
-  const Walk walk = MakeWalk(23, {0.0, 0.0}, 3.0, 2);
+  const SyntheticWalk walk = MakeSyntheticWalk(23, {0.0, 0.0}, 3.0, 2);
   std::vector<double> ground(walk.xz.size());
   for (std::size_t i = 0; i < ground.size(); ++i) ground[i] = 0.8 + 0.003 * walk.xz[i].x();
   const FootSamples feet = WalkOn(walk, ground, 0.002, 3);
@@ -665,7 +597,7 @@ void ExpectSameResult(const FitResult& a, const FitResult& b) {
 
 TEST_F(Fitting, ResultsDoNotDependOnTheThreadCount) {
   const int truth = PlacementOn(features::TerrainKind::kSlopes, 0);
-  const Walk walk = MakeWalk(24, {5.0, 5.0}, 4.0, 2);
+  const SyntheticWalk walk = MakeSyntheticWalk(24, {5.0, 5.0}, 4.0, 2);
   const FootSamples feet = WalkOn(
       walk, GroundUnder(*rc_, (*placements_)[static_cast<std::size_t>(truth)], walk), 0.003, 4);
   for (bool exhaustive : {false, true}) {
@@ -698,7 +630,7 @@ TEST(FittingWithCoarseDetail, ResultsDoNotDependOnTheThreadCount) {
   ASSERT_EQ(rc.source(0).coarse_factor, 2);
   std::vector<Placement> placements;
   ASSERT_TRUE(features::SamplePatches(rc.Extents(), 3000, 4.0, 8, &placements).ok());
-  const Walk walk = MakeWalk(31, {0.0, 0.0}, 2.5, 2);
+  const SyntheticWalk walk = MakeSyntheticWalk(31, {0.0, 0.0}, 2.5, 2);
   const FootSamples feet = WalkOn(walk, GroundUnder(rc, placements[17], walk), 0.002, 5);
   FitRunOptions one, two;
   one.threads = 1;
@@ -771,7 +703,7 @@ TEST_F(Fitting, CoarseToFineTopKEqualsExhaustiveOnRealisticSegments) {
   if (real == 0) std::cout << "corpus clip cmu/01_01.bvh not found: synthetic segments only\n";
   features::TerrainRng rng(99);
   for (int s = 0; s < 20; ++s) {
-    const Walk walk = MakeWalk(1000 + static_cast<std::uint64_t>(s), {0.0, 0.0}, 4.0, 2);
+    const SyntheticWalk walk = MakeSyntheticWalk(1000 + static_cast<std::uint64_t>(s), {0.0, 0.0}, 4.0, 2);
     std::vector<double> ground;
     if (s < 10) {
       const int truth = static_cast<int>(rng.Below(2000));
