@@ -274,7 +274,14 @@ Status H5Writer::Create(const std::string& path, std::unique_ptr<H5Writer>* out)
   impl->path = path;
   impl->tmp_path = TemporaryPathFor(path);
   Status status = Guard(ErrorKind::kIo, path, "cannot create", [&] {
-    impl->file = H5::H5File(impl->tmp_path, H5F_ACC_TRUNC);
+    // The 1.8 file format at least: an attribute larger than 64 KiB (a 10,000-joint name
+    // list, the clip list of a shard of many short clips) then goes to dense storage instead
+    // of failing to fit the object header. Every HDF5 since 1.8 (2008) and h5py reads it.
+    H5::FileAccPropList fapl;
+    H5Pset_libver_bounds(fapl.getId(), H5F_LIBVER_V18, H5F_LIBVER_LATEST);
+    H5::FileCreatPropList fcpl;
+    H5Pset_obj_track_times(fcpl.getId(), false);  // nor on the root group
+    impl->file = H5::H5File(impl->tmp_path, H5F_ACC_TRUNC, fcpl, fapl);
     return Status::Ok();
   });
   if (!status.ok()) return status;
@@ -535,6 +542,9 @@ Status H5Reader::GetAttribute(const std::string& object, const std::string& name
     H5::DataSpace space = attr.getSpace();
     const hssize_t n = space.getSimpleExtentNpoints();
     H5::StrType type(H5::PredType::C_S1, H5T_VARIABLE);
+    // The file's character set: HDF5 does not convert between ASCII and UTF-8 strings (an
+    // attribute in dense storage fails to read otherwise).
+    type.setCset(attr.getStrType().getCset());
     std::vector<char*> ptrs(static_cast<std::size_t>(n), nullptr);
     if (n > 0) attr.read(type, ptrs.data());
     values->clear();

@@ -248,7 +248,7 @@ TEST_P(BadInput, BehavesAsTheTableSays) {
   }
 
   // Accepted: the same motion as the clean file. (Without one, e.g. the 10,000-joint chain,
-  // inspect only; fk of that file is DISABLED_FkWritesTenThousandJoints below.)
+  // inspect only; fk of that file is FkWritesTenThousandJoints below.)
   const bool compare = row.same_as != "-";
   Motion motion;
   MotionOf(io, path, compare, &motion);
@@ -275,12 +275,11 @@ std::string RowName(const testing::TestParamInfo<Row>& info) {
 
 INSTANTIATE_TEST_SUITE_P(Table, BadInput, testing::ValuesIn(ReadTable()), RowName);
 
-// `fk` of the accepted 10,000-joint chain (big/deep_10000_joints.bvh) exits 4: "cannot write
-// attribute joints: H5Acreate2 failed". The joint names go into one HDF5 attribute, and an
-// attribute in compact storage must fit the 64 KiB object header. Not a reader problem (inspect
-// accepts the file); enable this test when pipeline/fk_export or formats/h5_file store large
-// name lists (dense attribute storage, or a dataset).
-TEST(BadInputLimits, DISABLED_FkWritesTenThousandJoints) {
+// `fk` of the accepted 10,000-joint chain (big/deep_10000_joints.bvh): its joint names are one
+// HDF5 attribute of 10,000 strings, over the 64 KiB an object header holds. formats/h5_file
+// writes the 1.8 file format, which keeps such an attribute in dense storage (it used to exit
+// 4, "cannot write attribute joints").
+TEST(BadInputLimits, FkWritesTenThousandJoints) {
   ScratchDir io;
   ASSERT_TRUE(io.ok());
   const std::string command = "/usr/bin/python3 " + Quote(kBadDir + "/make_bad.py") + " --big " +
@@ -288,7 +287,18 @@ TEST(BadInputLimits, DISABLED_FkWritesTenThousandJoints) {
   ASSERT_EQ(std::system(command.c_str()), 0) << command;
   const RunResult fk =
       RunMocapforge(io, {"fk", io / "big/deep_10000_joints.bvh", "-o", io / "fk.h5"});
-  EXPECT_EQ(fk.exit_code, 0) << fk.err;
+  ASSERT_EQ(fk.exit_code, 0) << fk.err;
+  std::unique_ptr<formats::H5Reader> r;
+  ASSERT_TRUE(formats::H5Reader::Open(io / "fk.h5", &r).ok());
+  std::vector<std::string> joints;
+  ASSERT_TRUE(r->GetAttribute("/", "joints", &joints).ok());
+  ASSERT_EQ(joints.size(), 10000u);
+  EXPECT_NE(joints.front(), joints.back());
+  std::vector<std::uint64_t> dims;
+  ASSERT_TRUE(r->Shape("/positions", &dims).ok());
+  ASSERT_EQ(dims.size(), 3u);
+  EXPECT_EQ(dims[1], 10000u);
+  EXPECT_EQ(dims[2], 3u);
 }
 
 // The table itself: at least 40 committed files, every committed .bvh has a row, and the
