@@ -65,6 +65,15 @@ struct Buffer {
     gait.reserve(rows);
     terrain.reserve(rows);
   }
+  // Empties every column, keeping the capacity (no page is given back and faulted in again).
+  void Clear() {
+    for (auto* v : {&x, &y, &p}) v->clear();
+    clip.clear();
+    frame.clear();
+    mirrored.clear();
+    gait.clear();
+    terrain.clear();
+  }
   // Applies a permutation of the rows (Fisher-Yates with splitmix64): row i becomes the old row
   // order[i]. In place, one cycle of the permutation at a time, with one row of scratch.
   void Shuffle(std::uint64_t seed) {
@@ -397,8 +406,10 @@ int RemoveTemporaryFiles(const std::string& dir, const std::function<bool(const 
 }
 
 // Leftovers of killed runs of this build: every temporary file of the output directory, and in
-// the work directory those of this run's clips and report. Partitions share the work directory
-// (possibly from several machines): a partition removes only its own clips' files.
+// the work directory those of this run's clips and report, and of the terrain stage's shared
+// files (generated maps, patch database). Partitions share the work directory (possibly from
+// several machines, where a live writer's pid means nothing here): a partition removes only its
+// own clips' files, and leaves the shared terrain files to an unpartitioned run.
 int RemoveLeftovers(const formats::Config& config, const RunOptions& options, const std::string& dir) {
   int removed = RemoveTemporaryFiles(dir, [](const std::string&) { return true; });
   const std::string work = config.output.work;
@@ -407,7 +418,13 @@ int RemoveLeftovers(const formats::Config& config, const RunOptions& options, co
   removed += RemoveTemporaryFiles(work, [&](const std::string& base) {
     return base == report_name || (!partitioned && base == "config.toml");
   });
-  if (!partitioned) return removed + RemoveTemporaryFiles(work + "/clips", [](const std::string&) { return true; });
+  if (!partitioned) {
+    const auto any = [](const std::string&) { return true; };
+    for (const char* sub : {"/clips", "/terrain", "/terrain/generated"}) {
+      removed += RemoveTemporaryFiles(work + sub, any);
+    }
+    return removed;
+  }
   std::set<std::string> own;
   for (const std::string& id : AllClipIds(config)) {
     if (PartitionOf(OriginalId(id), options.partition_count) == options.partition_index) own.insert(id);
@@ -521,6 +538,7 @@ Status WriteDataset(const formats::Config& config, const RunOptions& options, co
   ClipRows rows;
   const ProgressScope progress(options.progress, "shards", static_cast<int>(sel.clips.size()));
   // The buffer never holds more than one shard: a clip that fills it is split across shards.
+  // It is reserved once per split and reused by every shard of the split.
   // With the clip being read, that is the stage's memory (DESIGN.md section 10).
   for (const bool val : {false, true}) {
     std::int64_t split_rows = 0;
@@ -533,23 +551,20 @@ Status WriteDataset(const formats::Config& config, const RunOptions& options, co
     buffer.Reserve(capacity);
     int index = 0;
     auto flush = [&]() -> Status {
-      Buffer shard = std::move(buffer);
-      buffer = Buffer{x_dim, y_dim, shard.has_p, {}, {}, {}, {}, {}, {}, {}, {}};
       if (config.output.shuffle_rows) {
-        shard.Shuffle(config.output.seed * 1000003ULL + static_cast<std::uint64_t>(index) + (val ? 500000ULL : 0ULL));
+        buffer.Shuffle(config.output.seed * 1000003ULL + static_cast<std::uint64_t>(index) + (val ? 500000ULL : 0ULL));
       }
       const std::string name = ShardName(val, index++);
       const std::string path = dir + "/" + name;
-      if (Status s = WriteShard(ctx, path, shard); !s.ok()) return s;
-      ShardInfo info{name, val ? "val" : "train", shard.rows(), "", 0};
+      if (Status s = WriteShard(ctx, path, buffer); !s.ok()) return s;
+      ShardInfo info{name, val ? "val" : "train", buffer.rows(), "", 0};
       if (Status s = formats::Sha256File(path, &info.sha256); !s.ok()) return s;
       info.bytes = fs::file_size(path);
       result->bytes += info.bytes;
       (val ? result->val_rows : result->train_rows) += info.rows;
       written_names.insert(name);
       result->shards.push_back(info);
-      shard = Buffer{};  // freed before the next one is filled
-      buffer.Reserve(capacity);
+      buffer.Clear();  // keeps its memory: the next shard reuses the pages already touched
       return Status::Ok();
     };
     for (std::size_t k = 0; k < sel.clips.size(); ++k) {

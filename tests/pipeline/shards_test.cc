@@ -659,7 +659,11 @@ TEST(CorpusShards, TemporaryFilesOfAKilledRunAreRemoved) {
   const std::vector<std::string> leftovers = {
       out + "/train-00001.h5" + dead, out + "/manifest.json" + dead, out + "/stats.h5" + dead,
       work + "/report.json" + dead,   work + "/clips/" + id + ".h5" + dead,
-      work + "/clips/" + id + ".features.h5" + dead};
+      work + "/clips/" + id + ".features.h5" + dead,
+      // The terrain stage's shared files. Regression: a build killed while writing a generated
+      // map left it (found by the kill test in verify_test.cc).
+      work + "/terrain/patches.h5" + dead, work + "/terrain/generated/map_002_steps.txt" + dead};
+  fs::create_directories(work + "/terrain/generated");
   const std::string live = out + "/train-00002.h5.tmp-" + std::to_string(::getpid());
   for (const std::string& p : leftovers) WriteAll(p, "half a file");
   WriteAll(live, "being written");
