@@ -126,6 +126,13 @@ struct Context {
   const RootFrames& root;
   int step = 10;
   std::span<const int> joints;  // feature joints, in order
+  // Per-row working memory, allocated once per ExtractRows call (not once per row).
+  struct Scratch {
+    std::vector<Eigen::Vector3d> pos, vel;  // indexed by joint id
+    // Coarse means, [past frame][group]: position, velocity.
+    std::vector<std::array<Eigen::Vector3d, 2>> coarse;
+  };
+  Scratch* scratch = nullptr;
 
   const Eigen::Vector3d& P(int f, int j) const { return clip.global->position[clip.global->index(f, j)]; }
   const Eigen::Quaterniond& Q(int f, int j) const { return clip.global->rotation[clip.global->index(f, j)]; }
@@ -147,7 +154,10 @@ void McstRow(const Context& c, int i, float* x, float* y) {
   Cursor cx{x};
   // Fine past, then coarse past: per k, per joint (group), position then velocity.
   // Indexed by joint id; only the feature joints are filled (coarse groups hold only those).
-  std::vector<Eigen::Vector3d> pos(static_cast<std::size_t>(clip.global->joints)), vel(pos.size());
+  std::vector<Eigen::Vector3d>& pos = c.scratch->pos;
+  std::vector<Eigen::Vector3d>& vel = c.scratch->vel;
+  pos.resize(static_cast<std::size_t>(clip.global->joints));
+  vel.resize(pos.size());
   auto local_pose = [&](int j_frame, int root_frame) {
     const Eigen::Quaterniond rw = R.RootFromWorld(root_frame);
     for (int j : c.joints) {
@@ -157,8 +167,8 @@ void McstRow(const Context& c, int i, float* x, float* y) {
       vel[static_cast<std::size_t>(j)] = rw * ((c.P(j_frame, j) - c.P(j_frame - 1, j)) * fps);
     }
   };
-  std::vector<std::array<Eigen::Vector3d, 2>> coarse_rows;
-  std::vector<std::vector<std::array<Eigen::Vector3d, 2>>> coarse_all;
+  std::vector<std::array<Eigen::Vector3d, 2>>& coarse = c.scratch->coarse;
+  coarse.clear();
   for (int k : c.options.past_frames) {
     const int jf = i - k;
     local_pose(jf, c.options.past_relative_to == formats::PastFrame::kOwn ? jf : i);
@@ -166,7 +176,6 @@ void McstRow(const Context& c, int i, float* x, float* y) {
       for (int a = 0; a < 3; ++a) cx.Put(pos[static_cast<std::size_t>(j)][a]);
       for (int a = 0; a < 3; ++a) cx.Put(vel[static_cast<std::size_t>(j)][a]);
     }
-    coarse_rows.clear();
     for (const CoarseGroup& g : profile.groups) {
       Eigen::Vector3d mp = Eigen::Vector3d::Zero(), mv = Eigen::Vector3d::Zero();
       for (int j : g.joints) {
@@ -174,15 +183,12 @@ void McstRow(const Context& c, int i, float* x, float* y) {
         mv += vel[static_cast<std::size_t>(j)];
       }
       const double n = static_cast<double>(g.joints.size());
-      coarse_rows.push_back({mp / n, mv / n});
+      coarse.push_back({mp / n, mv / n});
     }
-    coarse_all.push_back(coarse_rows);
   }
-  for (const auto& rows : coarse_all) {
-    for (const auto& pv : rows) {
-      for (int a = 0; a < 3; ++a) cx.Put(pv[0][a]);
-      for (int a = 0; a < 3; ++a) cx.Put(pv[1][a]);
-    }
+  for (const auto& pv : coarse) {  // past frame-major, then group: as they were pushed
+    for (int a = 0; a < 3; ++a) cx.Put(pv[0][a]);
+    for (int a = 0; a < 3; ++a) cx.Put(pv[1][a]);
   }
   // Trajectory T_i: positions x.., z..; directions x.., z..; heights c.., l.., r..; gaits.
   Eigen::Vector3d tp[kTrajectorySamples], td[kTrajectorySamples];
@@ -318,7 +324,9 @@ void ExtractRows(const ClipSignals& clip, const Layout& layout, const RowOptions
   if (clip.root == nullptr) {
     ComputeRootFramesFor(*clip.global, *clip.profile, clip.fps, options.facing_sigma_s, &own_root);
   }
-  Context c{clip, options, clip.root != nullptr ? *clip.root : own_root, Step(clip.fps), clip.joints};
+  Context::Scratch scratch;
+  Context c{clip, options, clip.root != nullptr ? *clip.root : own_root, Step(clip.fps), clip.joints,
+            &scratch};
   int first = 0, last = -1;
   RowRange(clip.frames, clip.fps, options, &first, &last);
   first = std::max(first, clip.row_begin);

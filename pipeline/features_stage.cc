@@ -10,6 +10,7 @@
 #include "formats/h5_file.h"
 #include "formats/sha256.h"
 #include "pipeline/clip_store.h"
+#include "pipeline/progress.h"
 #include "pipeline/report.h"
 #include "pipeline/terrain_stage.h"
 
@@ -145,8 +146,18 @@ Status RunFeatures(const formats::Config& config, const RunOptions& options,
   std::vector<FeaturedClip> outcomes(static_cast<std::size_t>(n));
   if (options.threads > 0) omp_set_num_threads(options.threads);
 
-#pragma omp parallel for schedule(dynamic, 1)
+  {  // the progress display ends with the loop, before the skip lines below
+  const ProgressScope progress(options.progress, "features", n);
+#pragma omp parallel
+  {
+  // One set of row buffers per thread, reused clip after clip: a build's rows are several
+  // times the memory, and fresh buffers would be page-faulted (and zeroed) for every clip.
+  ClipRows stored;
+  features::Rows rows;
+  std::vector<double> heights;
+#pragma omp for schedule(dynamic, 1)
   for (int i = 0; i < n; ++i) {
+    const ProgressTick tick(progress);
     const LabelledClip& c = *todo[static_cast<std::size_t>(i)];
     FeaturedClip& out = outcomes[static_cast<std::size_t>(i)];
     out.id = c.id;
@@ -202,12 +213,11 @@ Status RunFeatures(const formats::Config& config, const RunOptions& options,
     // One copy of the rows per terrain variant (as PFNN): variant v of every segment that has
     // one, each segment's rows against its own terrain. Frames outside a segment's window are
     // never read by its rows (NaN would show if they were).
-    ClipRows stored;
+    stored.Clear();
     stored.x_dim = layout.x_dim();
     stored.y_dim = layout.y_dim();
     stored.layout_json = features::LayoutToJson(layout);
-    std::vector<double> heights(static_cast<std::size_t>(clip.frames()) * 3);
-    features::Rows rows;
+    heights.resize(static_cast<std::size_t>(clip.frames()) * 3);
     for (int v = 0; v < terrain.variants; ++v) {
       for (std::size_t s = 0; s < terrain.segments.size(); ++s) {
         const ClipTerrain::Segment& seg = terrain.segments[s];
@@ -253,6 +263,8 @@ Status RunFeatures(const formats::Config& config, const RunOptions& options,
     out.x_dim = stored.x_dim;
     out.y_dim = stored.y_dim;
     out.layout_json = stored.layout_json;
+  }
+  }  // omp parallel
   }
 
   std::vector<ClipReport> report;

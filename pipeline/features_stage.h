@@ -54,6 +54,14 @@ struct ClipRows {
   std::vector<std::uint16_t> terrain;
   std::vector<std::uint8_t> gait;
   std::string layout_json;
+  // No rows; the columns keep their memory for the next clip.
+  void Clear() {
+    count = 0;
+    for (auto* v : {&x, &y, &p}) v->clear();
+    frame.clear();
+    terrain.clear();
+    gait.clear();
+  }
 };
 Status ReadClipRows(const std::string& path, ClipRows* rows);
 
