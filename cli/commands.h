@@ -27,6 +27,7 @@ void AddLabelCommand(CLI::App& root, std::vector<Command>* commands);
 void AddContactsCommand(CLI::App& root, std::vector<Command>* commands);
 void AddFeaturesCommand(CLI::App& root, std::vector<Command>* commands);
 void AddBuildCommand(CLI::App& root, std::vector<Command>* commands);
+void AddShardCommand(CLI::App& root, std::vector<Command>* commands);
 void AddVerifyCommand(CLI::App& root, std::vector<Command>* commands);
 void AddMergeStatsCommand(CLI::App& root, std::vector<Command>* commands);
 void AddStatsCommand(CLI::App& root, std::vector<Command>* commands);

@@ -56,6 +56,7 @@ int Main(int argc, char** argv) {
   AddLabelCommand(app, &commands);
   AddContactsCommand(app, &commands);
   AddFeaturesCommand(app, &commands);
+  AddShardCommand(app, &commands);
   AddVerifyCommand(app, &commands);
   AddMergeStatsCommand(app, &commands);
   AddStatsCommand(app, &commands);

@@ -304,18 +304,12 @@ Status RunIngest(const formats::Config& config, const RunOptions& options, Inges
   // Progress in clips (an input gives its clip and, with input.mirror, its mirror image).
   const int clips_per_input = config.input.mirror ? 2 : 1;
   const ProgressScope progress(options.progress, "ingest", n * clips_per_input);
-  // Counts the input as done however its iteration ends (every path `continue`s).
-  struct Done {
-    const ProgressScope& progress;
-    int clips;
-    ~Done() { progress.Advance(clips); }
-  };
 #pragma omp parallel
   {
     std::string bytes;  // one read buffer per thread, reused across files
 #pragma omp for schedule(dynamic, 1)
     for (int i = 0; i < n; ++i) {
-      const Done done{progress, clips_per_input};
+      const ProgressTick tick(progress, clips_per_input);
       const InputFile& input = inputs[static_cast<std::size_t>(i)];
       std::vector<IngestedClip>& out = outcomes[static_cast<std::size_t>(i)];
       auto skip = [&](const std::string& reason) {

@@ -376,14 +376,9 @@ Status RunLabel(const formats::Config& config, const RunOptions& options,
 
   {  // the progress display ends with the loop, before the skip lines below
   const ProgressScope progress(options.progress, "label", n);
-  // Counts the clip as done however its iteration ends (several paths `continue`).
-  struct Done {
-    const ProgressScope& progress;
-    ~Done() { progress.Advance(); }
-  };
 #pragma omp parallel for schedule(dynamic, 1)
   for (int i = 0; i < n; ++i) {
-    const Done done{progress};
+    const ProgressTick tick(progress);
     const IngestedClip& c = *todo[static_cast<std::size_t>(i)];
     LabelledClip& out = outcomes[static_cast<std::size_t>(i)];
     out.id = c.id;

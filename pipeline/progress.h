@@ -38,4 +38,18 @@ class ProgressScope {
   ProgressSink* sink_;
 };
 
+// Advances a scope by `units` when it goes out of scope: one per loop iteration, however the
+// iteration ends (`continue` on a skipped clip included).
+class ProgressTick {
+ public:
+  explicit ProgressTick(const ProgressScope& scope, int units = 1) : scope_(scope), units_(units) {}
+  ~ProgressTick() { scope_.Advance(units_); }
+  ProgressTick(const ProgressTick&) = delete;
+  ProgressTick& operator=(const ProgressTick&) = delete;
+
+ private:
+  const ProgressScope& scope_;
+  int units_;
+};
+
 }  // namespace mocapforge::pipeline

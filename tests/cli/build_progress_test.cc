@@ -223,7 +223,7 @@ TEST(BuildProgress, PlainLinesInALogRedrawnLineOnATerminalNothingWithQuiet) {
   const RunResult logged = RunToFile(root, {"build", config, "--force"});
   ASSERT_EQ(logged.exit_code, 0) << logged.err;
   const std::string lines = "\n" + logged.err;
-  for (const char* stage : {"ingest", "label", "shards"}) {
+  for (const char* stage : {"ingest", "label", "terrain", "features", "shards"}) {
     EXPECT_NE(lines.find(std::string("\n") + stage + ": 2 clips\n"), std::string::npos) << stage << "\n" << logged.err;
     EXPECT_NE(lines.find(std::string("\n") + stage + ": 2/2 clips in "), std::string::npos) << stage << "\n" << logged.err;
   }
@@ -267,6 +267,30 @@ TEST(BuildProgress, ClosingSummaryListsSkippedClipsRowsBytesAndTimes) {
   EXPECT_EQ(again.exit_code, 1) << again.err;
   EXPECT_NE(again.err.find("; 0.0 MB written"), std::string::npos) << again.err;  // up to date
   EXPECT_EQ(Count(again.err, "\n  skipped "), 0) << again.err;  // --quiet: no skip lines
+}
+
+// DESIGN.md section 9's single-stage command for the shard stage: after a build it finds every
+// stage up to date and leaves the dataset's bytes alone; after a change to the output settings
+// it rewrites the shards the way build would.
+TEST(BuildProgress, ShardCommandIsTheShardStage) {
+  ScratchDir root;
+  const std::string config = DemoConfig(root);
+  const RunResult built = RunToFile(root, {"build", config, "--quiet"});
+  ASSERT_EQ(built.exit_code, 0) << built.err;
+  const std::string out = root / "out/demo";  // samples/demo.toml: dir = "../out/demo"
+  const std::string manifest = ReadAll(out + "/manifest.json");
+  ASSERT_FALSE(manifest.empty());
+
+  const RunResult shard = RunToFile(root, {"shard", config});
+  ASSERT_EQ(shard.exit_code, 0) << shard.err;
+  EXPECT_NE(shard.err.find("; 0.0 MB written"), std::string::npos) << shard.err;
+  EXPECT_EQ(ReadAll(out + "/manifest.json"), manifest);
+
+  const RunResult forced = RunToFile(root, {"shard", config, "--force", "--quiet"});
+  ASSERT_EQ(forced.exit_code, 0) << forced.err;
+  EXPECT_EQ(ReadAll(out + "/manifest.json"), manifest);  // the same bytes, rewritten
+  const RunResult verify = RunToFile(root, {"verify", out});
+  EXPECT_EQ(verify.exit_code, 0) << verify.err;
 }
 
 }  // namespace

@@ -466,6 +466,11 @@ TEST(CliHelp, HelpExitsZeroForEverySubcommand) {
       EXPECT_EQ(r.err, "");
     }
   }
+  // Every command of DESIGN.md section 9.
+  for (const char* command : {"inspect", "fk", "build", "ingest", "label", "terrain", "features",
+                              "shard", "contacts", "stats", "merge-stats", "verify", "render"}) {
+    EXPECT_NE(std::find(names.begin(), names.end(), command), names.end()) << command;
+  }
   const RunResult version = RunMocapforge({"--version"});
   EXPECT_EQ(version.exit_code, 0);
   EXPECT_EQ(version.out.rfind("mocapforge ", 0), 0u) << version.out;
