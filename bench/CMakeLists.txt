@@ -14,3 +14,8 @@ endif()
 if(EXISTS "${CMAKE_CURRENT_LIST_DIR}/terrain_bench.cmake")
   include("${CMAKE_CURRENT_LIST_DIR}/terrain_bench.cmake")
 endif()
+include("${CMAKE_CURRENT_LIST_DIR}/shard_bench.cmake")
+# Comparisons against peer tools (Assimp, numpy, PFNN's numpy fitting): bench/peers/run.sh.
+if(EXISTS "${CMAKE_CURRENT_LIST_DIR}/peers/peers.cmake")
+  include("${CMAKE_CURRENT_LIST_DIR}/peers/peers.cmake")
+endif()
