@@ -25,6 +25,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <memory>
 #include <numbers>
@@ -191,12 +192,35 @@ void BM_BilinearLookup(benchmark::State& state) {
 }
 BENCHMARK(BM_BilinearLookup)->Threads(1)->Threads(2)->UseRealTime();
 
+// The fitter's options, with the pruning overridden by MOCAPFORGE_FIT_PRUNING =
+// "prefilter_keep_fraction,coarse_points,coarse_keep" (e.g. "0.25,32,128", the defaults before
+// docs/terrain.md's "Pruning defaults"): how that table's rows are measured.
+features::FitOptions BenchFitOptions() {
+  features::FitOptions options;
+  if (const char* env = std::getenv("MOCAPFORGE_FIT_PRUNING"); env != nullptr) {
+    double fraction = 0.0;
+    int points = 0, keep = 0;
+    if (std::sscanf(env, "%lf,%d,%d", &fraction, &points, &keep) != 3) {
+      std::fprintf(stderr, "MOCAPFORGE_FIT_PRUNING: expected FRACTION,POINTS,KEEP, got %s\n", env);
+      std::exit(2);
+    }
+    options.prefilter_keep_fraction = fraction;
+    options.coarse_points = points;
+    options.coarse_keep = keep;
+  }
+  if (mocapforge::Status s = options.Check(); !s.ok()) {
+    std::fprintf(stderr, "MOCAPFORGE_FIT_PRUNING: %s\n", s.message().c_str());
+    std::exit(2);
+  }
+  return options;
+}
+
 void BM_FitSegment(benchmark::State& state) {
   const World& world = TheWorld();
   const std::vector<Placement>& placements =
       state.range(0) == 1000 ? world.placements_1k : world.placements_20k;
   const FootSamples feet = SyntheticSegment(0, placements);
-  features::FitOptions options;
+  features::FitOptions options = BenchFitOptions();
   options.exhaustive = state.range(1) == 1;
   pipeline::FitRunOptions run;
   run.threads = static_cast<int>(state.range(2));
@@ -236,7 +260,7 @@ void BM_TopKAgreement(benchmark::State& state) {
     for (FootSamples& s : CorpusSegments()) segments.push_back(std::move(s));
     for (std::size_t i = 0; i < segments.size(); ++i) {
       const int group = i < synthetic ? 0 : 1;
-      features::FitOptions options;
+      features::FitOptions options = BenchFitOptions();
       if (group == 1) options.flat_threshold_m = 0.0;  // mostly a flat floor: fit anyway
       features::FitOptions exhaustive = options;
       exhaustive.exhaustive = true;

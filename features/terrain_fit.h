@@ -131,12 +131,13 @@ struct FitOptions {
   // exhaustive = true skips both (every placement on every point).
   bool exhaustive = false;
   // Defaults tuned on 20 synthetic walks and 19 real flat-floor windows against 20,000
-  // placements (docs/terrain.md, "Pruning"): keeping 15% after the prefilter and 192 after
-  // pass 2 is 11% faster than 25% and 128, with the same top 10 on every synthetic walk and
-  // pruned top-10 scores at least as close to the exhaustive ones on the real windows.
+  // placements (docs/terrain.md, "Pruning defaults"): keeping 15% after the prefilter, 48
+  // points in pass 2 and 192 after it is 8% faster than the earlier 25%, 32 and 128, with the
+  // same top 10 on every synthetic walk and on as many real windows, and pruned top-10 scores
+  // closer to the exhaustive ones (worst 13% over, against 20%).
   int prefilter_points = 16;
   double prefilter_keep_fraction = 0.15;  // in (0, 1]
-  int coarse_points = 32;
+  int coarse_points = 48;
   int coarse_keep = 192;         // >= k
   double free_weight = 1.0;      // weight of the mean squared depth of free feet below ground
   double airborne_weight = 1.0;  // weight of the mean squared rise above the jump limit
