@@ -27,6 +27,7 @@
 #include "pipeline/inputs.h"
 #include "pipeline/label.h"
 #include "pipeline/stages.h"
+#include "tests/support/temp_dir.h"
 
 namespace mocapforge::features {
 namespace {
@@ -39,27 +40,7 @@ constexpr double kTol = 1e-5;
   return ::testing::AssertionFailure() << actual << " vs expected " << expected;
 }
 
-class TempDir {
- public:
-  TempDir() {
-    static std::atomic<int> counter{0};
-    const auto now = std::chrono::steady_clock::now().time_since_epoch().count();
-    path_ = (fs::temp_directory_path() / ("mocapforge-rows-" + std::to_string(::getpid()) + "-" +
-                                          std::to_string(now) + "-" + std::to_string(counter++)))
-                .string();
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  const std::string& path() const { return path_; }
-
- private:
-  std::string path_;
-};
+using TempDir = ::mocapforge::testing::TempDir;  // tests/support/temp_dir.h
 
 // One clip's canonical motion, labels and rows in both layouts.
 struct ClipRows {

@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "formats/h5_file.h"
+#include "tests/support/temp_dir.h"
 
 namespace mocapforge {
 namespace {
@@ -80,24 +81,7 @@ std::vector<Row> ReadTable() {
   return rows;
 }
 
-class ScratchDir {
- public:
-  ScratchDir() {
-    std::string pattern = (fs::temp_directory_path() / "mocapforge-bad-input-XXXXXX").string();
-    if (::mkdtemp(pattern.data()) != nullptr) path_ = pattern;
-  }
-  ~ScratchDir() {
-    std::error_code ec;
-    if (!path_.empty()) fs::remove_all(path_, ec);
-  }
-  ScratchDir(const ScratchDir&) = delete;
-  ScratchDir& operator=(const ScratchDir&) = delete;
-  std::string operator/(const std::string& name) const { return path_ + "/" + name; }
-  bool ok() const { return !path_.empty(); }
-
- private:
-  std::string path_;
-};
+using ScratchDir = ::mocapforge::testing::TempDir;  // tests/support/temp_dir.h
 
 std::string Quote(const std::string& s) {
   std::string out = "'";
@@ -215,7 +199,7 @@ bool SameBits(const std::vector<float>& a, const std::vector<float>& b) {
          (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0);
 }
 
-class BadInput : public testing::TestWithParam<Row> {};
+class BadInput : public ::testing::TestWithParam<Row> {};
 
 TEST_P(BadInput, BehavesAsTheTableSays) {
   const Row& row = GetParam();
@@ -265,7 +249,7 @@ TEST_P(BadInput, BehavesAsTheTableSays) {
       << "fk rotations differ from " << row.same_as;
 }
 
-std::string RowName(const testing::TestParamInfo<Row>& info) {
+std::string RowName(const ::testing::TestParamInfo<Row>& info) {
   std::string name = info.param.file;
   for (char& c : name) {
     if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
@@ -273,7 +257,7 @@ std::string RowName(const testing::TestParamInfo<Row>& info) {
   return name;
 }
 
-INSTANTIATE_TEST_SUITE_P(Table, BadInput, testing::ValuesIn(ReadTable()), RowName);
+INSTANTIATE_TEST_SUITE_P(Table, BadInput, ::testing::ValuesIn(ReadTable()), RowName);
 
 // `fk` of the accepted 10,000-joint chain (big/deep_10000_joints.bvh): its joint names are one
 // HDF5 attribute of 10,000 strings, over the 64 KiB an object header holds. formats/h5_file

@@ -17,6 +17,7 @@
 
 #include "formats/bvh.h"
 #include "formats/status.h"
+#include "tests/support/temp_dir.h"
 
 namespace mocapforge::formats {
 namespace {
@@ -237,28 +238,7 @@ const std::vector<std::string>& CorpusFiles() {
   return files;
 }
 
-// A scratch directory removed at the end of the test.
-class ScratchDir {
- public:
-  ScratchDir() {
-    std::string pattern =
-        (std::filesystem::temp_directory_path() / "mocapforge-bvh-test-XXXXXX").string();
-    path_ = ::mkdtemp(pattern.data()) ? pattern : std::string();
-  }
-  ~ScratchDir() {
-    std::error_code ec;
-    if (!path_.empty()) std::filesystem::remove_all(path_, ec);
-  }
-  std::string Write(const std::string& name, const std::string& text) const {
-    const std::string p = path_ + "/" + name;
-    std::ofstream(p, std::ios::binary) << text;
-    return p;
-  }
-  const std::string& path() const { return path_; }
-
- private:
-  std::string path_;
-};
+using ScratchDir = ::mocapforge::testing::TempDir;  // tests/support/temp_dir.h
 
 // ---- the clean file ---------------------------------------------------------------------
 
@@ -1031,7 +1011,7 @@ TEST(Status, PositionOf) {
       {"\xEF\xBB\xBFx", 3, 1, 4},  // columns count bytes
   };
   for (const Case& c : cases) {
-    SCOPED_TRACE(testing::PrintToString(c.text) + " @" + std::to_string(c.offset));
+    SCOPED_TRACE(::testing::PrintToString(c.text) + " @" + std::to_string(c.offset));
     const TextPosition p = PositionOf(c.text, c.offset);
     EXPECT_EQ(p.line, c.line);
     EXPECT_EQ(p.column, c.column);

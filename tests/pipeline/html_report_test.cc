@@ -22,6 +22,7 @@
 #include "formats/config.h"
 #include "pipeline/html_report.h"
 #include "pipeline/stages.h"
+#include "tests/support/temp_dir.h"
 
 namespace mocapforge {
 namespace {
@@ -29,24 +30,7 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-class ScratchDir {
- public:
-  ScratchDir() {
-    std::string pattern = (fs::temp_directory_path() / "mocapforge-report-test-XXXXXX").string();
-    if (::mkdtemp(pattern.data()) != nullptr) path_ = pattern;
-  }
-  ~ScratchDir() {
-    std::error_code ec;
-    if (!path_.empty() && std::getenv("MOCAPFORGE_KEEP_TEST_DIRS") == nullptr) fs::remove_all(path_, ec);
-  }
-  ScratchDir(const ScratchDir&) = delete;
-  ScratchDir& operator=(const ScratchDir&) = delete;
-  std::string operator/(const std::string& name) const { return path_ + "/" + name; }
-  const std::string& path() const { return path_; }
-
- private:
-  std::string path_;
-};
+using ScratchDir = ::mocapforge::testing::TempDir;  // tests/support/temp_dir.h
 
 std::string ReadAll(const std::string& path) {
   std::ifstream in(path, std::ios::binary);

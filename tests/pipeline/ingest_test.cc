@@ -35,6 +35,7 @@
 #include "formats/sha256.h"
 #include "pipeline/clip_store.h"
 #include "pipeline/inputs.h"
+#include "tests/support/temp_dir.h"
 
 namespace mocapforge::pipeline {
 namespace {
@@ -56,29 +57,7 @@ const Strings kCorpusIds = {"01_01", "dataset-2_run_normal_001", "dataset-2_walk
 // ------------------------------------------------------------------------------------------
 // Helpers.
 
-class TempDir {
- public:
-  TempDir() {
-    static std::atomic<int> counter{0};
-    const auto now = std::chrono::steady_clock::now().time_since_epoch().count();
-    path_ = (fs::temp_directory_path() /
-             ("mocapforge-ingest-" + std::to_string(::getpid()) + "-" + std::to_string(now) + "-" +
-              std::to_string(counter++)))
-                .string();
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  const std::string& path() const { return path_; }
-  std::string operator/(const std::string& relative) const { return path_ + "/" + relative; }
-
- private:
-  std::string path_;
-};
+using TempDir = ::mocapforge::testing::TempDir;  // tests/support/temp_dir.h
 
 std::string Quoted(const std::string& s) { return "\"" + s + "\""; }
 

@@ -2,6 +2,7 @@
 // '[...]', "**", hidden files, literal paths, relative patterns), and the clip ids, duplicates
 // and unmatched patterns of ExpandInputs.
 #include "pipeline/inputs.h"
+#include "tests/support/temp_dir.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -19,30 +20,7 @@ namespace {
 namespace fs = std::filesystem;
 using Strings = std::vector<std::string>;
 
-// A fresh directory under the system temporary directory, removed with everything in it.
-class TempDir {
- public:
-  TempDir() {
-    static std::atomic<int> counter{0};
-    const auto now = std::chrono::steady_clock::now().time_since_epoch().count();
-    path_ = (fs::temp_directory_path() /
-             ("mocapforge-inputs-" + std::to_string(::getpid()) + "-" + std::to_string(now) + "-" +
-              std::to_string(counter++)))
-                .string();
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  const std::string& path() const { return path_; }
-  std::string operator/(const std::string& relative) const { return path_ + "/" + relative; }
-
- private:
-  std::string path_;
-};
+using TempDir = ::mocapforge::testing::TempDir;  // tests/support/temp_dir.h
 
 void Touch(const std::string& path) {
   fs::create_directories(fs::path(path).parent_path());

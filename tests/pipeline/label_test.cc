@@ -32,6 +32,7 @@
 #include "pipeline/clip_store.h"
 #include "pipeline/inputs.h"
 #include "pipeline/stages.h"
+#include "tests/support/temp_dir.h"
 
 namespace mocapforge::pipeline {
 namespace {
@@ -51,28 +52,7 @@ const std::string kWalk = "dataset-2_walk_normal_001";
 const std::string kWave = "dataset-2_wave-both-hands_normal_001";
 constexpr int kStand = 0, kWalkClass = 1, kJog = 2;
 
-class TempDir {
- public:
-  TempDir() {
-    static std::atomic<int> counter{0};
-    const auto now = std::chrono::steady_clock::now().time_since_epoch().count();
-    path_ = (fs::temp_directory_path() / ("mocapforge-label-" + std::to_string(::getpid()) + "-" +
-                                          std::to_string(now) + "-" + std::to_string(counter++)))
-                .string();
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  const std::string& path() const { return path_; }
-  std::string operator/(const std::string& relative) const { return path_ + "/" + relative; }
-
- private:
-  std::string path_;
-};
+using TempDir = ::mocapforge::testing::TempDir;  // tests/support/temp_dir.h
 
 std::string ReadText(const std::string& path) {
   std::string text;

@@ -22,30 +22,14 @@
 
 #include "features/gait.h"
 #include "pipeline/label.h"
+#include "tests/support/temp_dir.h"
 
 namespace mocapforge::pipeline {
 namespace {
 
 namespace fs = std::filesystem;
 
-class ScratchDir {
- public:
-  ScratchDir() {
-    std::string pattern = (fs::temp_directory_path() / "mocapforge-render-test-XXXXXX").string();
-    if (::mkdtemp(pattern.data()) != nullptr) path_ = pattern;
-  }
-  ~ScratchDir() {
-    std::error_code ec;
-    if (!path_.empty()) fs::remove_all(path_, ec);
-  }
-  ScratchDir(const ScratchDir&) = delete;
-  ScratchDir& operator=(const ScratchDir&) = delete;
-  std::string operator/(const std::string& name) const { return path_ + "/" + name; }
-  const std::string& path() const { return path_; }
-
- private:
-  std::string path_;
-};
+using ScratchDir = ::mocapforge::testing::TempDir;  // tests/support/temp_dir.h
 
 std::string ReadText(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
