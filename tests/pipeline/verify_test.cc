@@ -368,20 +368,26 @@ TEST(VerifyKill, KilledBuildNeverLooksCompleteAndItsRerunMatchesAnUninterruptedB
   int killed = 0, with_manifest = 0;
   for (int trial = 0; trial < 10; ++trial) {
     const bool over_complete = trial % 2 == 1;
-    const double delay = over_complete ? late_delay_ms(random) : delay_ms(random);
+    double delay = over_complete ? late_delay_ms(random) : delay_ms(random);
     SCOPED_TRACE("trial " + std::to_string(trial) + (over_complete ? " (--force over a complete dataset)" : "") +
-                 ": killed after " + std::to_string(delay) + " ms (seed " + std::to_string(seed) + ")");
-    if (!over_complete) {
-      fs::remove_all(out);
-      fs::remove_all(work);
+                 ": killed after " + std::to_string(delay) + " ms or less (seed " + std::to_string(seed) + ")");
+    // A build that finished before its kill (the machine got faster than during the reference
+    // build) is run again with half the delay, up to three times, so that the trial kills.
+    bool finished = true;
+    for (int attempt = 0; attempt < 4 && finished; ++attempt, delay *= 0.5) {
+      if (!over_complete) {
+        fs::remove_all(out);
+        fs::remove_all(work);
+      }
+      const pid_t pid = over_complete ? StartBuild(toml, {"--force"}) : StartBuild(toml);
+      ASSERT_GT(pid, 0);
+      std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(delay));
+      ::kill(pid, SIGKILL);
+      int status = 0;
+      ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+      finished = WIFEXITED(status);
     }
-    const pid_t pid = over_complete ? StartBuild(toml, {"--force"}) : StartBuild(toml);
-    ASSERT_GT(pid, 0);
-    std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(delay));
-    ::kill(pid, SIGKILL);
-    int status = 0;
-    ASSERT_EQ(::waitpid(pid, &status, 0), pid);
-    const bool finished = WIFEXITED(status);
+    if (!finished) delay *= 2.0;  // the delay of the attempt that killed, for the log line
     killed += finished ? 0 : 1;
     const bool manifest = fs::exists(out + "/manifest.json");
     with_manifest += manifest ? 1 : 0;
