@@ -193,20 +193,27 @@ void BM_BilinearLookup(benchmark::State& state) {
 BENCHMARK(BM_BilinearLookup)->Threads(1)->Threads(2)->UseRealTime();
 
 // The fitter's options, with the pruning overridden by MOCAPFORGE_FIT_PRUNING =
-// "prefilter_keep_fraction,coarse_points,coarse_keep" (e.g. "0.25,32,128", the defaults before
-// docs/terrain.md's "Pruning defaults"): how that table's rows are measured.
+// "prefilter_keep_fraction,coarse_points,coarse_keep[,coarse|full]" (the detail of pass 2;
+// "0.25,32,128,full" are the defaults before docs/terrain.md's "Pruning defaults"): how that
+// table's rows are measured.
 features::FitOptions BenchFitOptions() {
   features::FitOptions options;
   if (const char* env = std::getenv("MOCAPFORGE_FIT_PRUNING"); env != nullptr) {
     double fraction = 0.0;
     int points = 0, keep = 0;
-    if (std::sscanf(env, "%lf,%d,%d", &fraction, &points, &keep) != 3) {
-      std::fprintf(stderr, "MOCAPFORGE_FIT_PRUNING: expected FRACTION,POINTS,KEEP, got %s\n", env);
+    char detail[16] = "";
+    const int n = std::sscanf(env, "%lf,%d,%d,%15s", &fraction, &points, &keep, detail);
+    const std::string d = detail;
+    if (n < 3 || (n == 4 && d != "coarse" && d != "full")) {
+      std::fprintf(stderr,
+                   "MOCAPFORGE_FIT_PRUNING: expected FRACTION,POINTS,KEEP[,coarse|full], got %s\n",
+                   env);
       std::exit(2);
     }
     options.prefilter_keep_fraction = fraction;
     options.coarse_points = points;
     options.coarse_keep = keep;
+    if (n == 4) options.coarse_pass_on_coarse_detail = d == "coarse";
   }
   if (mocapforge::Status s = options.Check(); !s.ok()) {
     std::fprintf(stderr, "MOCAPFORGE_FIT_PRUNING: %s\n", s.message().c_str());

@@ -125,20 +125,24 @@ struct FitOptions {
   //  1. prefilter: every placement on prefilter_points foot points, on the sources' coarse
   //     level of detail (fast, approximate rays); the best max(coarse_keep,
   //     prefilter_keep_fraction * placements) go on;
-  //  2. coarse: those on coarse_points points at full detail; the best coarse_keep go on;
+  //  2. coarse: those on coarse_points points (coarse or full detail, see below); the best
+  //     coarse_keep go on;
   //  3. fine: those on every point; the best k become the variants.
   // A pass is skipped when it has 0 points or would keep every placement it is given.
   // exhaustive = true skips both (every placement on every point).
   bool exhaustive = false;
   // Defaults tuned on 20 synthetic walks and 19 real flat-floor windows against 20,000
-  // placements (docs/terrain.md, "Pruning defaults"): keeping 15% after the prefilter, 48
-  // points in pass 2 and 192 after it is 8% faster than the earlier 25%, 32 and 128, with the
-  // same top 10 on every synthetic walk and on as many real windows, and pruned top-10 scores
-  // closer to the exhaustive ones (worst 13% over, against 20%).
+  // placements (docs/terrain.md, "Pruning defaults"): keeping 15% after the prefilter, then 48
+  // points against the coarse level of detail in pass 2 and keeping 192 is 1.4x faster than
+  // the earlier 25%, 32 points at full detail and 128, with the same top 10 on every synthetic
+  // walk and pruned top-10 scores closer to the exhaustive ones on the real windows (worst
+  // 11.5% over, against 19.6%); one real window fewer has exactly the exhaustive top 10.
   int prefilter_points = 16;
   double prefilter_keep_fraction = 0.15;  // in (0, 1]
   int coarse_points = 48;
   int coarse_keep = 192;         // >= k
+  // Pass 2 against the sources' coarse level of detail (true) or their full detail.
+  bool coarse_pass_on_coarse_detail = true;
   double free_weight = 1.0;      // weight of the mean squared depth of free feet below ground
   double airborne_weight = 1.0;  // weight of the mean squared rise above the jump limit
   // A segment whose foot-down heights span less than this (m) is flat: one variant, a plane

@@ -217,7 +217,8 @@ Status FitSegment(const TerrainRaycaster& raycaster, std::span<const Placement> 
   const bool prefiltered = prune(options.prefilter_points, prefilter_keep, Detail::kCoarse);
   result->prefiltered = static_cast<int>(candidates.size());
   const bool coarse =
-      prune(options.coarse_points, static_cast<std::size_t>(options.coarse_keep), Detail::kFull);
+      prune(options.coarse_points, static_cast<std::size_t>(options.coarse_keep),
+            options.coarse_pass_on_coarse_detail ? Detail::kCoarse : Detail::kFull);
   result->exhaustive = !prefiltered && !coarse;
   result->rescored = static_cast<int>(candidates.size());
   std::fill(scores.begin(), scores.end(), std::numeric_limits<double>::infinity());

@@ -2,8 +2,8 @@
 // 2017, PFNN, section 5: candidate placements are scored with batched Embree queries
 // (pipeline/raycaster.h) and the kernels of features/terrain_fit.h, coarse to fine
 // (FitOptions): every placement on 16 foot points against the sources' coarse level of
-// detail, the best 15% on 48 points, the best 192 on all of them; the best k become
-// terrain variants, corrected so the feet touch the ground.
+// detail, the best 15% on 48 points (coarse detail too), the best 192 on all of them at full
+// detail; the best k become terrain variants, corrected so the feet touch the ground.
 //
 // Frames: foot samples in world xz; the patch frame is world xz minus FitResult::origin_xz
 // (the centre of the segment's bounding box). Deterministic: the result depends only on the
