@@ -13,6 +13,7 @@
 
 #include "formats/file_io.h"
 #include "formats/h5_file.h"
+#include "pipeline/json_access.h"
 #include "pipeline/shard_stage.h"
 
 namespace mocapforge::pipeline {
@@ -24,26 +25,6 @@ using nlohmann::json;
 constexpr std::uint64_t kDefaultBlockRows = 4096;
 
 Status Bad(std::string message) { return Status::Error(ErrorKind::kBadInput, std::move(message)); }
-
-const json* Field(const json& object, const char* key) {
-  if (!object.is_object()) return nullptr;
-  const auto it = object.find(key);
-  return it == object.end() ? nullptr : &*it;
-}
-
-bool GetString(const json& object, const char* key, std::string* out) {
-  const json* f = Field(object, key);
-  if (f == nullptr || !f->is_string()) return false;
-  *out = f->get<std::string>();
-  return true;
-}
-
-bool GetInt(const json& object, const char* key, std::int64_t* out) {
-  const json* f = Field(object, key);
-  if (f == nullptr || !f->is_number_integer()) return false;
-  *out = f->get<std::int64_t>();
-  return true;
-}
 
 // One manifest's shards, names prefixed with `prefix` ("" or "part-0-of-2/").
 Status ReadManifest(const std::string& dir, const std::string& prefix, DatasetInfo* info) {

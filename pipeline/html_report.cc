@@ -12,6 +12,7 @@
 
 #include "formats/config.h"
 #include "formats/file_io.h"
+#include "pipeline/json_access.h"
 
 namespace mocapforge::pipeline {
 namespace {
@@ -84,12 +85,6 @@ std::string Base64(std::string_view data) {
     out += '=';
   }
   return out;
-}
-
-const json* Field(const json& object, const char* key) {
-  if (!object.is_object()) return nullptr;
-  const auto it = object.find(key);
-  return it == object.end() ? nullptr : &*it;
 }
 
 double NumberOr(const json* j, double fallback) {

@@ -14,6 +14,7 @@
 #include "formats/file_io.h"
 #include "formats/h5_file.h"
 #include "formats/sha256.h"
+#include "pipeline/json_access.h"
 #include "pipeline/shard_stage.h"
 
 namespace mocapforge::pipeline {
@@ -21,28 +22,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-// ---- JSON access that never throws ---------------------------------------------------------
-
-const json* Field(const json& object, const char* key) {
-  if (!object.is_object()) return nullptr;
-  const auto it = object.find(key);
-  return it == object.end() ? nullptr : &*it;
-}
-
-bool GetString(const json& object, const char* key, std::string* out) {
-  const json* f = Field(object, key);
-  if (f == nullptr || !f->is_string()) return false;
-  *out = f->get<std::string>();
-  return true;
-}
-
-bool GetInt(const json& object, const char* key, std::int64_t* out) {
-  const json* f = Field(object, key);
-  if (f == nullptr || !f->is_number_integer()) return false;
-  *out = f->get<std::int64_t>();
-  return true;
-}
 
 bool IsHex64(const std::string& s) {
   if (s.size() != 64) return false;
