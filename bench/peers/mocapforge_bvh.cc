@@ -25,22 +25,11 @@ namespace peers = mocapforge::bench_peers;
 }  // namespace
 
 int main(int argc, char** argv) {
-  int min_reps = 10;
-  double min_time_s = 1.0;
-  std::vector<std::string> files;
-  for (int i = 1; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--min-reps") == 0 && i + 1 < argc) {
-      min_reps = std::atoi(argv[++i]);
-    } else if (std::strcmp(argv[i], "--min-time") == 0 && i + 1 < argc) {
-      min_time_s = std::atof(argv[++i]);
-    } else {
-      files.emplace_back(argv[i]);
-    }
-  }
-  if (files.empty()) {
-    std::fprintf(stderr, "usage: mocapforge_bvh [--min-reps N] [--min-time S] FILE.bvh...\n");
-    return 2;
-  }
+  peers::ParseArgs args;
+  if (!peers::ParseCommandLine(argc, argv, "mocapforge_bvh", &args)) return 2;
+  const int min_reps = args.min_reps;
+  const double min_time_s = args.min_time_s;
+  const std::vector<std::string>& files = args.files;
   for (const std::string& path : files) {
     std::string text;
     if (!peers::ReadWholeFile(path, &text)) {

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <algorithm>
+#include <cstdlib>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -69,6 +70,31 @@ inline bool ReadWholeFile(const std::string& path, std::string* out) {
   std::ostringstream ss;
   ss << in.rdbuf();
   *out = std::move(ss).str();
+  return true;
+}
+
+// The command line of the parse programs: [--min-reps N] [--min-time S] FILE.bvh... False
+// (after printing the usage line for `program`) when no file is given.
+struct ParseArgs {
+  int min_reps = 10;
+  double min_time_s = 1.0;
+  std::vector<std::string> files;
+};
+inline bool ParseCommandLine(int argc, char** argv, const char* program, ParseArgs* args) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--min-reps" && i + 1 < argc) {
+      args->min_reps = std::atoi(argv[++i]);
+    } else if (a == "--min-time" && i + 1 < argc) {
+      args->min_time_s = std::atof(argv[++i]);
+    } else {
+      args->files.push_back(a);
+    }
+  }
+  if (args->files.empty()) {
+    std::fprintf(stderr, "usage: %s [--min-reps N] [--min-time S] FILE.bvh...\n", program);
+    return false;
+  }
   return true;
 }
 
