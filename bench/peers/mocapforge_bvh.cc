@@ -9,7 +9,6 @@
 // (the documented way to parse many files, bench/bvh_bench.cc's BM_ParseBvh).
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
 #include <memory>
 #include <string>
 #include <vector>
