@@ -28,6 +28,7 @@
 #include "pipeline/dataset_stats.h"
 #include "pipeline/shard_stage.h"
 #include "pipeline/stages.h"
+#include "tests/support/run_program.h"
 #include "tests/support/temp_dir.h"
 
 namespace mocapforge {
@@ -42,47 +43,14 @@ using pipeline::DatasetStatsOptions;
 
 using ScratchDir = ::mocapforge::testing::TempDir;  // tests/support/temp_dir.h
 
-std::string ReadAll(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using ::mocapforge::testing::Quote;  // tests/support/run_program.h
+using ::mocapforge::testing::ReadAll;
+using ::mocapforge::testing::WriteAll;
 
-void WriteAll(const std::string& path, const std::string& data) {
-  std::ofstream(path, std::ios::binary | std::ios::trunc) << data;
-}
-
-std::string Quote(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
-
-struct RunResult {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-};
+using ::mocapforge::testing::RunResult;
 
 RunResult RunMocapforge(const std::vector<std::string>& args) {
-  static const ScratchDir io;
-  static int counter = 0;
-  const std::string out_path = io / ("out-" + std::to_string(counter));
-  const std::string err_path = io / ("err-" + std::to_string(counter));
-  ++counter;
-  std::string command = Quote(MOCAPFORGE_BINARY);
-  for (const std::string& a : args) {
-    command += ' ';
-    command += Quote(a);
-  }
-  command += " >" + Quote(out_path) + " 2>" + Quote(err_path) + " </dev/null";
-  const int status = std::system(command.c_str());
-  RunResult r;
-  if (status != -1 && WIFEXITED(status)) r.exit_code = WEXITSTATUS(status);
-  r.out = ReadAll(out_path);
-  r.err = ReadAll(err_path);
-  return r;
+  return ::mocapforge::testing::RunProgram(MOCAPFORGE_BINARY, args);
 }
 
 std::vector<std::string> Lines(const std::string& text) {

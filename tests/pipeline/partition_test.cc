@@ -26,6 +26,7 @@
 #include <nlohmann/json.hpp>
 
 #include "pipeline/verify.h"
+#include "tests/support/run_program.h"
 #include "tests/support/temp_dir.h"
 
 namespace mocapforge {
@@ -36,28 +37,9 @@ using nlohmann::json;
 
 using ScratchDir = ::mocapforge::testing::TempDir;  // tests/support/temp_dir.h
 
-std::string ReadAll(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-void WriteAll(const std::string& path, const std::string& data) {
-  std::ofstream(path, std::ios::binary | std::ios::trunc) << data;
-}
-
-std::string Quote(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) {
-    if (c == '\'') {
-      out += "'\\''";
-    } else {
-      out += c;
-    }
-  }
-  return out + "'";
-}
+using ::mocapforge::testing::Quote;  // tests/support/run_program.h
+using ::mocapforge::testing::ReadAll;
+using ::mocapforge::testing::WriteAll;
 
 // Runs a shell command; its exit code, and its stderr in *err.
 int Shell(const std::string& command, const std::string& err_path, std::string* err) {

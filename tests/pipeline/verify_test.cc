@@ -34,6 +34,7 @@
 #include "formats/sha256.h"
 #include "pipeline/stages.h"
 #include "pipeline/verify.h"
+#include "tests/support/run_program.h"
 #include "tests/support/temp_dir.h"
 
 extern char** environ;
@@ -48,58 +49,15 @@ using nlohmann::json;
 
 using ScratchDir = ::mocapforge::testing::TempDir;  // tests/support/temp_dir.h
 
-std::string ReadAll(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using ::mocapforge::testing::Quote;  // tests/support/run_program.h
+using ::mocapforge::testing::ReadAll;
+using ::mocapforge::testing::WriteAll;
 
-void WriteAll(const std::string& path, const std::string& data) {
-  std::ofstream(path, std::ios::binary | std::ios::trunc) << data;
-}
-
-std::string Quote(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) {
-    if (c == '\'') {
-      out += "'\\''";
-    } else {
-      out += c;
-    }
-  }
-  return out + "'";
-}
-
-struct RunResult {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-};
+using ::mocapforge::testing::RunResult;
 
 // Runs the binary with `args`, capturing stdout and stderr in files of a private directory.
 RunResult RunMocapforge(const std::vector<std::string>& args) {
-  static const ScratchDir io;
-  static int counter = 0;
-  const std::string out_path = io / ("out-" + std::to_string(counter));
-  const std::string err_path = io / ("err-" + std::to_string(counter));
-  ++counter;
-  std::string command = Quote(MOCAPFORGE_BINARY);
-  for (const std::string& a : args) {
-    command += ' ';
-    command += Quote(a);
-  }
-  command += " >";
-  command += Quote(out_path);
-  command += " 2>";
-  command += Quote(err_path);
-  command += " </dev/null";
-  const int status = std::system(command.c_str());
-  RunResult r;
-  if (status != -1 && WIFEXITED(status)) r.exit_code = WEXITSTATUS(status);
-  r.out = ReadAll(out_path);
-  r.err = ReadAll(err_path);
-  return r;
+  return ::mocapforge::testing::RunProgram(MOCAPFORGE_BINARY, args);
 }
 
 std::vector<std::string> Lines(const std::string& text) {
