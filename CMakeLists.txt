@@ -1,6 +1,6 @@
 # mocapforge: BVH motion capture -> normalised HDF5 training shards.
 # Layers (one library target per folder, dependencies one way):
-#   cli -> pipeline -> features -> formats
+#   cli -> inspect -> pipeline -> terrain -> features -> formats
 cmake_minimum_required(VERSION 3.25)
 project(mocapforge VERSION 0.1.0 LANGUAGES C CXX)
 
@@ -46,7 +46,9 @@ find_package(nlohmann_json 3 REQUIRED)
 
 add_subdirectory(formats)
 add_subdirectory(features)
+add_subdirectory(terrain)
 add_subdirectory(pipeline)
+add_subdirectory(inspect)
 add_subdirectory(cli)
 
 if(MOCAPFORGE_TESTS OR MOCAPFORGE_BENCH)

@@ -6,7 +6,7 @@
 //                               source): rays/s; mode = packet16 | stream | single |
 //                               packet16_unsorted. With /threads:2, two threads query at once.
 //  BM_BilinearLookup            formats::Heightmap::At on the same points (the floor: no rays)
-//  BM_FitSegment/<n>/<mode>/<t> pipeline::FitSegment of one ~500-point walking segment against
+//  BM_FitSegment/<n>/<mode>/<t> terrain::FitSegment of one ~500-point walking segment against
 //                               n = 1,000 or 20,000 placements of 128 x 128-cell patches;
 //                               mode 0 = coarse-to-fine (the default), 1 = exhaustive; t OpenMP
 //                               threads (FitRunOptions::threads)
@@ -16,7 +16,7 @@
 //                               agree_real in %, segments, and worst_regret_pct: how much larger
 //                               the sum of the pruned top-10 scores is than the exhaustive one)
 //
-// The sources are six generated maps (features/terrain_generate.h, one of each kind), 512 x
+// The sources are six generated maps (terrain/terrain_generate.h, one of each kind), 512 x
 // 512 cells of 0.05 m (25.6 m), so a 128-cell patch is 6.4 m. The corpus is $MOCAPFORGE_CORPUS
 // if set, else MOCAPFORGE_CORPUS_DIR.
 #include <benchmark/benchmark.h>
@@ -33,13 +33,13 @@
 #include <vector>
 
 #include "features/contacts.h"
-#include "features/terrain_fit.h"
-#include "features/terrain_generate.h"
+#include "terrain/terrain_fit.h"
+#include "terrain/terrain_generate.h"
 #include "formats/bvh.h"
 #include "formats/heightmap.h"
 #include "pipeline/raw_clip.h"
-#include "pipeline/raycaster.h"
-#include "pipeline/terrain_fitter.h"
+#include "terrain/raycaster.h"
+#include "terrain/terrain_fitter.h"
 #include "tests/support/synthetic_walk.h"
 
 #ifndef MOCAPFORGE_CORPUS_DIR
@@ -50,9 +50,10 @@ namespace {
 
 namespace features = mocapforge::features;
 namespace formats = mocapforge::formats;
+namespace terrain = mocapforge::terrain;
 namespace pipeline = mocapforge::pipeline;
-using features::FootSamples;
-using features::Placement;
+using terrain::FootSamples;
+using terrain::Placement;
 
 constexpr int kCells = 512;
 constexpr double kCellM = 0.05;
@@ -60,17 +61,17 @@ constexpr double kPatchM = 128 * kCellM;
 
 struct World {
   std::vector<formats::Heightmap> maps;
-  std::vector<std::unique_ptr<pipeline::TerrainRaycaster>> casters;  // one per RayBatchMode
+  std::vector<std::unique_ptr<terrain::TerrainRaycaster>> casters;  // one per RayBatchMode
   std::vector<Placement> placements_1k, placements_20k;
   std::vector<Eigen::Vector2d> query_xz;  // source 0 frame
 };
 
-pipeline::TerrainRaycaster* MakeCaster(const std::vector<formats::Heightmap>& maps,
-                                       pipeline::RayBatchMode mode, bool sort) {
-  pipeline::RaycasterOptions options;
+terrain::TerrainRaycaster* MakeCaster(const std::vector<formats::Heightmap>& maps,
+                                       terrain::RayBatchMode mode, bool sort) {
+  terrain::RaycasterOptions options;
   options.mode = mode;
   options.sort_rays = sort;
-  auto* rc = new pipeline::TerrainRaycaster(options);
+  auto* rc = new terrain::TerrainRaycaster(options);
   for (const formats::Heightmap& m : maps) {
     if (!rc->AddHeightmap(m).ok()) std::abort();
   }
@@ -81,18 +82,18 @@ pipeline::TerrainRaycaster* MakeCaster(const std::vector<formats::Heightmap>& ma
 World& TheWorld() {
   static World* world = [] {
     auto* w = new World;
-    w->maps = features::GenerateTerrainSet(1, 6, kCells, kCellM);
-    w->casters.emplace_back(MakeCaster(w->maps, pipeline::RayBatchMode::kPacket16, true));
-    w->casters.emplace_back(MakeCaster(w->maps, pipeline::RayBatchMode::kStream, true));
-    w->casters.emplace_back(MakeCaster(w->maps, pipeline::RayBatchMode::kSingle, true));
-    w->casters.emplace_back(MakeCaster(w->maps, pipeline::RayBatchMode::kPacket16, false));
+    w->maps = terrain::GenerateTerrainSet(1, 6, kCells, kCellM);
+    w->casters.emplace_back(MakeCaster(w->maps, terrain::RayBatchMode::kPacket16, true));
+    w->casters.emplace_back(MakeCaster(w->maps, terrain::RayBatchMode::kStream, true));
+    w->casters.emplace_back(MakeCaster(w->maps, terrain::RayBatchMode::kSingle, true));
+    w->casters.emplace_back(MakeCaster(w->maps, terrain::RayBatchMode::kPacket16, false));
     const auto extents = w->casters[0]->Extents();
-    if (!features::SamplePatches(extents, 1000, kPatchM, 7, &w->placements_1k).ok()) std::abort();
-    if (!features::SamplePatches(extents, 20000, kPatchM, 7, &w->placements_20k).ok()) {
+    if (!terrain::SamplePatches(extents, 1000, kPatchM, 7, &w->placements_1k).ok()) std::abort();
+    if (!terrain::SamplePatches(extents, 20000, kPatchM, 7, &w->placements_20k).ok()) {
       std::abort();
     }
     // 128 patches of source 0 x 512 random points in a 5 m disc.
-    features::TerrainRng rng(3);
+    terrain::TerrainRng rng(3);
     const double margin = kPatchM / std::numbers::sqrt2;
     for (int p = 0; p < 128; ++p) {
       const Placement placement{0, rng.Uniform(margin, 25.6 - margin),
@@ -103,7 +104,7 @@ World& TheWorld() {
         if (q.norm() <= 2.5) patch.push_back(q);
       }
       std::vector<Eigen::Vector2d> source(patch.size());
-      features::SourceFromPatch(placement, patch, source);
+      terrain::SourceFromPatch(placement, patch, source);
       w->query_xz.insert(w->query_xz.end(), source.begin(), source.end());
     }
     return w;
@@ -152,7 +153,7 @@ std::vector<FootSamples> CorpusSegments() {
   const int stride = std::max(1, static_cast<int>(std::lround(fps / 30.0)));
   for (int begin = 0; begin + window <= frames; begin += step) {
     FootSamples s;
-    features::FootSamplesFromJoints(feet, contacts, frames, begin, begin + window,
+    terrain::FootSamplesFromJoints(feet, contacts, frames, begin, begin + window,
                                     diagnostics.planted_clearance_m, flight, stride, &s);
     segments.push_back(std::move(s));
   }
@@ -163,9 +164,9 @@ std::vector<FootSamples> CorpusSegments() {
 
 void BM_RaycastHeights(benchmark::State& state) {
   const World& world = TheWorld();
-  const pipeline::TerrainRaycaster& rc = *world.casters[static_cast<std::size_t>(state.range(0))];
+  const terrain::TerrainRaycaster& rc = *world.casters[static_cast<std::size_t>(state.range(0))];
   std::vector<double> out(world.query_xz.size());
-  pipeline::QueryStats stats;
+  terrain::QueryStats stats;
   for (auto _ : state) {
     rc.Heights(0, world.query_xz, out, &stats);
     benchmark::DoNotOptimize(out.data());
@@ -196,8 +197,8 @@ BENCHMARK(BM_BilinearLookup)->Threads(1)->Threads(2)->UseRealTime();
 // "prefilter_keep_fraction,coarse_points,coarse_keep[,coarse|full]" (the detail of pass 2;
 // "0.25,32,128,full" are the defaults before docs/terrain.md's "Pruning defaults"): how that
 // table's rows are measured.
-features::FitOptions BenchFitOptions() {
-  features::FitOptions options;
+terrain::FitOptions BenchFitOptions() {
+  terrain::FitOptions options;
   if (const char* env = std::getenv("MOCAPFORGE_FIT_PRUNING"); env != nullptr) {
     double fraction = 0.0;
     int points = 0, keep = 0;
@@ -227,13 +228,13 @@ void BM_FitSegment(benchmark::State& state) {
   const std::vector<Placement>& placements =
       state.range(0) == 1000 ? world.placements_1k : world.placements_20k;
   const FootSamples feet = SyntheticSegment(0, placements);
-  features::FitOptions options = BenchFitOptions();
+  terrain::FitOptions options = BenchFitOptions();
   options.exhaustive = state.range(1) == 1;
-  pipeline::FitRunOptions run;
+  terrain::FitRunOptions run;
   run.threads = static_cast<int>(state.range(2));
-  pipeline::FitResult result;
+  terrain::FitResult result;
   for (auto _ : state) {
-    if (!pipeline::FitSegment(*world.casters[0], placements, feet, options, &result, run).ok()) {
+    if (!terrain::FitSegment(*world.casters[0], placements, feet, options, &result, run).ok()) {
       state.SkipWithError("fit failed");
       break;
     }
@@ -256,7 +257,7 @@ void BM_TopKAgreement(benchmark::State& state) {
   const World& world = TheWorld();
   const std::vector<Placement>& placements =
       state.range(0) == 1000 ? world.placements_1k : world.placements_20k;
-  pipeline::FitRunOptions run;
+  terrain::FitRunOptions run;
   run.threads = 1;
   for (auto _ : state) {
     int agree[2] = {0, 0}, compared[2] = {0, 0};
@@ -267,14 +268,14 @@ void BM_TopKAgreement(benchmark::State& state) {
     for (FootSamples& s : CorpusSegments()) segments.push_back(std::move(s));
     for (std::size_t i = 0; i < segments.size(); ++i) {
       const int group = i < synthetic ? 0 : 1;
-      features::FitOptions options = BenchFitOptions();
+      terrain::FitOptions options = BenchFitOptions();
       if (group == 1) options.flat_threshold_m = 0.0;  // mostly a flat floor: fit anyway
-      features::FitOptions exhaustive = options;
+      terrain::FitOptions exhaustive = options;
       exhaustive.exhaustive = true;
-      pipeline::FitResult fast, full;
-      if (!pipeline::FitSegment(*world.casters[0], placements, segments[i], options, &fast, run)
+      terrain::FitResult fast, full;
+      if (!terrain::FitSegment(*world.casters[0], placements, segments[i], options, &fast, run)
                .ok() ||
-          !pipeline::FitSegment(*world.casters[0], placements, segments[i], exhaustive, &full, run)
+          !terrain::FitSegment(*world.casters[0], placements, segments[i], exhaustive, &full, run)
                .ok()) {
         state.SkipWithError("fit failed");
         return;

@@ -2,7 +2,7 @@
 #include <memory>
 
 #include "cli/commands.h"
-#include "pipeline/fk_export.h"
+#include "inspect/fk_export.h"
 
 namespace mocapforge::cli {
 namespace {
@@ -18,7 +18,7 @@ int RunFk(const FkArgs& args) {
   if (Status s = pipeline::LoadRawClip(args.file, &reader, clip.get()); !s.ok()) {
     return ReportError(s);
   }
-  if (Status s = pipeline::WriteForwardKinematics(*clip, args.out); !s.ok()) {
+  if (Status s = inspect::WriteForwardKinematics(*clip, args.out); !s.ok()) {
     // A failed write is an output problem, not a bad input.
     return ReportError(Status::Error(ErrorKind::kInternal, s.message()));
   }

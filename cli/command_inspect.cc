@@ -4,7 +4,7 @@
 
 #include "cli/commands.h"
 #include "features/profile.h"
-#include "pipeline/inspect.h"
+#include "inspect/inspect.h"
 
 namespace mocapforge::cli {
 namespace {
@@ -40,16 +40,16 @@ int RunInspect(const InspectArgs& args) {
     }
     have_profile = true;
   }
-  const pipeline::ClipSummary summary =
-      pipeline::Summarize(*clip, have_profile ? &profile : nullptr);
+  const inspect::ClipSummary summary =
+      inspect::Summarize(*clip, have_profile ? &profile : nullptr);
   std::string text;
   if (args.json) {
-    text = pipeline::SummaryToJson(summary, clip->skeleton,
+    text = inspect::SummaryToJson(summary, clip->skeleton,
                                    args.profile.empty() ? "" : ProfileText(profile, clip->skeleton));
   } else if (!args.profile.empty()) {
     text = ProfileText(profile, clip->skeleton);  // TOML only, so it can be saved and edited
   } else {
-    text = pipeline::SummaryToText(summary, clip->skeleton);
+    text = inspect::SummaryToText(summary, clip->skeleton);
   }
   std::fwrite(text.data(), 1, text.size(), stdout);
   return 0;

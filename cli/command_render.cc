@@ -10,7 +10,7 @@
 
 #include "cli/commands.h"
 #include "formats/file_io.h"
-#include "pipeline/render.h"
+#include "inspect/render.h"
 
 namespace mocapforge::cli {
 namespace {
@@ -25,13 +25,13 @@ struct RenderArgs {
 int RunRender(const RenderArgs& args) {
   formats::Config config;
   if (!LoadConfigOrReport(args.config, &config)) return 2;
-  pipeline::RenderClip clip;
-  if (Status s = pipeline::LoadRenderClip(config, args.clip, args.variant, &clip); !s.ok()) {
+  inspect::RenderClip clip;
+  if (Status s = inspect::LoadRenderClip(config, args.clip, args.variant, &clip); !s.ok()) {
     return ReportError(s);
   }
-  const pipeline::RenderOptions options;
+  const inspect::RenderOptions options;
   if (Status s = options.Check(); !s.ok()) return ReportError(s);
-  const std::string svg = pipeline::RenderSvg(clip, options);
+  const std::string svg = inspect::RenderSvg(clip, options);
   if (Status s = formats::WriteFileAtomic(args.out, svg); !s.ok()) {
     // A failed write is an output problem, not a bad input (as fk).
     return ReportError(Status::Error(ErrorKind::kInternal, s.message()));

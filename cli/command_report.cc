@@ -1,11 +1,11 @@
 // mocapforge report DATASET_DIR -o report.html [--renders DIR] [--max-renders N] [--split S]
-// [--report-json FILE]: one self-contained HTML page about a built dataset (pipeline/html_report.h).
+// [--report-json FILE]: one self-contained HTML page about a built dataset (inspect/html_report.h).
 // Exit 0; 2 for usage; 3 for a bad or incomplete dataset; the page's path on stderr.
 #include <cstdio>
 #include <memory>
 
 #include "cli/commands.h"
-#include "pipeline/html_report.h"
+#include "inspect/html_report.h"
 
 namespace mocapforge::cli {
 namespace {
@@ -14,16 +14,16 @@ struct ReportArgs {
   std::string dir;
   std::string output;
   std::string split = "train";
-  pipeline::HtmlReportOptions options;
+  inspect::HtmlReportOptions options;
 };
 
 int RunReportCommand(ReportArgs args) {
-  if (!pipeline::ParseSplitSelection(args.split, &args.options.split)) {
+  if (!inspect::ParseSplitSelection(args.split, &args.options.split)) {
     std::fprintf(stderr, "mocapforge: error: --split: expected train, val or all, got '%s'\n", args.split.c_str());
     return 2;
   }
-  pipeline::HtmlReportResult result;
-  if (Status s = pipeline::WriteHtmlReport(args.dir, args.output, args.options, &result); !s.ok()) {
+  inspect::HtmlReportResult result;
+  if (Status s = inspect::WriteHtmlReport(args.dir, args.output, args.options, &result); !s.ok()) {
     return ReportError(s);
   }
   for (const std::string& w : result.warnings) std::fprintf(stderr, "mocapforge: warning: %s\n", w.c_str());

@@ -1,11 +1,11 @@
 // mocapforge stats DATASET_DIR [--json] [--raw] [--split train|val|all] [--against OTHER_DIR]
-// [--columns]: per block and per column statistics of a built dataset (pipeline/dataset_stats.h,
+// [--columns]: per block and per column statistics of a built dataset (inspect/dataset_stats.h,
 // docs/stats.md). Results on stdout; exit 0, 2 for usage, 3 for a bad or incomplete dataset.
 #include <cstdio>
 #include <memory>
 
 #include "cli/commands.h"
-#include "pipeline/dataset_stats.h"
+#include "inspect/dataset_stats.h"
 
 namespace mocapforge::cli {
 namespace {
@@ -20,39 +20,39 @@ struct StatsArgs {
 };
 
 int RunStatsCommand(const StatsArgs& args) {
-  pipeline::DatasetStatsOptions options;
-  if (!pipeline::ParseSplitSelection(args.split, &options.split)) {
+  inspect::DatasetStatsOptions options;
+  if (!inspect::ParseSplitSelection(args.split, &options.split)) {
     std::fprintf(stderr, "mocapforge: error: --split: expected train, val or all, got '%s'\n", args.split.c_str());
     return 2;
   }
   options.raw = args.raw;
-  pipeline::DatasetStats stats;
-  if (Status s = pipeline::ComputeDatasetStats(args.dir, options, &stats); !s.ok()) return ReportError(s);
+  inspect::DatasetStats stats;
+  if (Status s = inspect::ComputeDatasetStats(args.dir, options, &stats); !s.ok()) return ReportError(s);
 
-  pipeline::DatasetStats reference, raw_stats;
-  pipeline::DatasetComparison comparison;
+  inspect::DatasetStats reference, raw_stats;
+  inspect::DatasetComparison comparison;
   const bool compare = !args.against.empty();
   if (compare) {
     // Normalised values of two datasets are scaled by their own statistics: compare raw values.
-    pipeline::DatasetStatsOptions raw_options = options;
+    inspect::DatasetStatsOptions raw_options = options;
     raw_options.raw = true;
-    if (Status s = pipeline::ComputeDatasetStats(args.against, raw_options, &reference); !s.ok()) {
+    if (Status s = inspect::ComputeDatasetStats(args.against, raw_options, &reference); !s.ok()) {
       return ReportError(s);
     }
-    const pipeline::DatasetStats* current = &stats;
+    const inspect::DatasetStats* current = &stats;
     if (!options.raw) {
-      if (Status s = pipeline::ComputeDatasetStats(stats.info, raw_options, &raw_stats); !s.ok()) return ReportError(s);
+      if (Status s = inspect::ComputeDatasetStats(stats.info, raw_options, &raw_stats); !s.ok()) return ReportError(s);
       current = &raw_stats;
     }
-    comparison = pipeline::CompareDatasetStats(reference, *current);
+    comparison = inspect::CompareDatasetStats(reference, *current);
   }
   if (args.json) {
-    const std::string text = pipeline::DatasetStatsToJson(stats, compare ? &reference : nullptr,
+    const std::string text = inspect::DatasetStatsToJson(stats, compare ? &reference : nullptr,
                                                           compare ? &comparison : nullptr);
     std::fwrite(text.data(), 1, text.size(), stdout);
   } else {
-    std::string text = pipeline::FormatDatasetStats(stats, args.columns);
-    if (compare) text += pipeline::FormatComparison(reference, comparison, 0);
+    std::string text = inspect::FormatDatasetStats(stats, args.columns);
+    if (compare) text += inspect::FormatComparison(reference, comparison, 0);
     std::fwrite(text.data(), 1, text.size(), stdout);
   }
   return 0;

@@ -6,7 +6,7 @@
 
 #include "cli/commands.h"
 #include "cli/stage_log.h"
-#include "features/terrain_generate.h"
+#include "terrain/terrain_generate.h"
 #include "formats/file_io.h"
 #include "formats/heightmap.h"
 
@@ -26,11 +26,11 @@ int RunGenerate(const GenerateArgs& args) {
   std::filesystem::create_directories(args.out_dir, ec);
   if (ec) return ReportError(Status::Error(ErrorKind::kIo, args.out_dir + ": cannot create directory: " + ec.message()));
   for (int i = 0; i < args.count; ++i) {
-    const auto kind = static_cast<features::TerrainKind>(i % features::kTerrainKindCount);
+    const auto kind = static_cast<terrain::TerrainKind>(i % terrain::kTerrainKindCount);
     const formats::Heightmap map =
-        features::GenerateTerrain(kind, features::TerrainSetSeed(args.seed, i), args.cells, args.cell_m);
+        terrain::GenerateTerrain(kind, terrain::TerrainSetSeed(args.seed, i), args.cells, args.cell_m);
     char name[64];
-    std::snprintf(name, sizeof name, "map_%03d_%s.txt", i, std::string(features::TerrainKindName(kind)).c_str());
+    std::snprintf(name, sizeof name, "map_%03d_%s.txt", i, std::string(terrain::TerrainKindName(kind)).c_str());
     const std::string path = args.out_dir + "/" + name;
     if (Status s = formats::WriteFileAtomic(path, formats::WriteTextGrid(map)); !s.ok()) return ReportError(s);
     std::printf("%s\n", path.c_str());

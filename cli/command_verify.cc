@@ -1,10 +1,10 @@
-// mocapforge verify DATASET_DIR: checks a built dataset (pipeline/verify.h, docs/format.md).
+// mocapforge verify DATASET_DIR: checks a built dataset (inspect/verify.h, docs/format.md).
 // Exit 0 with a one-line summary on stdout, or 3 with one line per problem on stderr.
 #include <cstdio>
 #include <memory>
 
 #include "cli/commands.h"
-#include "pipeline/verify.h"
+#include "inspect/verify.h"
 
 namespace mocapforge::cli {
 namespace {
@@ -14,10 +14,10 @@ struct VerifyArgs {
 };
 
 int RunVerifyCommand(const VerifyArgs& args) {
-  const pipeline::VerifyResult result = pipeline::VerifyDataset(args.dir);
+  const inspect::VerifyResult result = inspect::VerifyDataset(args.dir);
   if (!result.ok()) {
-    for (const pipeline::VerifyProblem& p : result.problems) {
-      std::fprintf(stderr, "%s\n", pipeline::FormatProblem(p).c_str());
+    for (const inspect::VerifyProblem& p : result.problems) {
+      std::fprintf(stderr, "%s\n", inspect::FormatProblem(p).c_str());
     }
     return 3;
   }

@@ -1,6 +1,5 @@
 # features: skeletons, kinematics and the per-frame quantities computed from them.
 add_library(mocapforge_features STATIC
-  terrain_fit.cc terrain_generate.cc
   skeleton.cc
   kinematics.cc
   units.cc

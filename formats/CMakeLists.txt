@@ -11,7 +11,7 @@ add_library(mocapforge_formats STATIC
   sha256.cc
 )
 target_link_libraries(mocapforge_formats
-  PUBLIC mocapforge_options
+  PUBLIC mocapforge_options nlohmann_json::nlohmann_json
   PRIVATE HDF5::HDF5 ${HDF5_CXX_LIBRARIES})
 target_include_directories(mocapforge_formats SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
 # h5_file.cc deflates shard chunks itself (parallel compression, H5Dwrite_chunk).

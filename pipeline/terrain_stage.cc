@@ -12,8 +12,8 @@
 #include <optional>
 
 #include "features/rows.h"
-#include "features/terrain_fit.h"
-#include "features/terrain_generate.h"
+#include "terrain/terrain_fit.h"
+#include "terrain/terrain_generate.h"
 #include "formats/file_io.h"
 #include "formats/h5_file.h"
 #include "formats/heightmap.h"
@@ -22,9 +22,9 @@
 #include "pipeline/clip_store.h"
 #include "pipeline/features_stage.h"
 #include "pipeline/inputs.h"
-#include "pipeline/raycaster.h"
+#include "terrain/raycaster.h"
 #include "pipeline/report.h"
-#include "pipeline/terrain_fitter.h"
+#include "terrain/terrain_fitter.h"
 
 namespace mocapforge::pipeline {
 namespace {
@@ -54,14 +54,14 @@ struct Terrain {
   // Embree's own threads only build the scenes (before any ray is cast), so they may use as
   // many threads as the run; the rays are cast by the OpenMP threads.
   explicit Terrain(int threads) : raycaster(Options(threads)) {}
-  static RaycasterOptions Options(int threads) {
-    RaycasterOptions o;
+  static terrain::RaycasterOptions Options(int threads) {
+    terrain::RaycasterOptions o;
     o.device_threads = threads;
     return o;
   }
-  TerrainRaycaster raycaster;  // no sources in flat mode (flat variants cast no rays)
+  terrain::TerrainRaycaster raycaster;  // no sources in flat mode (flat variants cast no rays)
   std::vector<std::string> names;
-  std::vector<features::Placement> placements;
+  std::vector<terrain::Placement> placements;
   std::string key;  // hash of everything the terrain of a clip depends on besides the clip
 };
 
@@ -116,8 +116,8 @@ Status WriteGenerated(const std::string& dir, const std::string& key,
   for (std::size_t i = 0; i < maps.size(); ++i) {
     char name[64];
     std::snprintf(name, sizeof name, "map_%03zu_%s.txt", i,
-                  std::string(features::TerrainKindName(
-                                  static_cast<features::TerrainKind>(i % features::kTerrainKindCount)))
+                  std::string(terrain::TerrainKindName(
+                                  static_cast<terrain::TerrainKind>(i % terrain::kTerrainKindCount)))
                       .c_str());
     names->push_back(dir + "/" + name);
   }
@@ -131,8 +131,8 @@ Status WriteGenerated(const std::string& dir, const std::string& key,
 
 // The patch database: WORK/terrain/patches.h5, sampled unless it is there for this key.
 Status PatchDatabase(const std::string& path, const std::string& key,
-                     std::span<const features::SourceExtent> extents, const formats::TerrainConfig& t,
-                     std::vector<features::Placement>* out) {
+                     std::span<const terrain::SourceExtent> extents, const formats::TerrainConfig& t,
+                     std::vector<terrain::Placement>* out) {
   {
     std::unique_ptr<formats::H5Reader> r;
     std::string stored;
@@ -148,12 +148,12 @@ Status PatchDatabase(const std::string& path, const std::string& key,
       return Status::Ok();
     }
   }
-  if (Status s = features::SamplePatches(extents, t.patch_count, t.patch_size_m, t.seed, out); !s.ok()) {
+  if (Status s = terrain::SamplePatches(extents, t.patch_count, t.patch_size_m, t.seed, out); !s.ok()) {
     return Status::Error(ErrorKind::kConfig, "terrain: " + s.message());
   }
   std::vector<double> flat;
   flat.reserve(out->size() * 4);
-  for (const features::Placement& p : *out) {
+  for (const terrain::Placement& p : *out) {
     flat.insert(flat.end(), {static_cast<double>(p.source), p.x, p.z, p.yaw});
   }
   std::unique_ptr<formats::H5Writer> w;
@@ -194,10 +194,10 @@ Status LoadTerrain(const formats::Config& config, const std::vector<std::string>
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) return Status::Error(ErrorKind::kIo, dir + ": cannot create directory: " + ec.message());
-  TerrainRaycaster& rc = terrain->raycaster;
+  terrain::TerrainRaycaster& rc = terrain->raycaster;
   if (files.empty()) {
     const std::vector<formats::Heightmap> maps =
-        features::GenerateTerrainSet(t.seed, t.generated, kGeneratedCells, kGeneratedCellM);
+        terrain::GenerateTerrainSet(t.seed, t.generated, kGeneratedCells, kGeneratedCellM);
     if (Status s = WriteGenerated(dir + "/generated", terrain->key, maps, &terrain->names); !s.ok()) return s;
     for (std::size_t i = 0; i < maps.size(); ++i) {
       if (Status s = rc.AddHeightmap(maps[i], terrain->names[i]); !s.ok()) return s;
@@ -276,9 +276,9 @@ std::vector<SegmentPlan> PlanSegments(int frames, int first, int last, int step,
 }
 
 // The raw heights (before offset and correction) of a variant's source under world xz.
-void RawHeights(const TerrainRaycaster& rc, const features::TerrainVariant& v,
-                std::span<const Eigen::Vector2d> xz_world, std::span<double> out, QueryStats* stats) {
-  if (v.placement.source == features::kFlatSource) {
+void RawHeights(const terrain::TerrainRaycaster& rc, const terrain::TerrainVariant& v,
+                std::span<const Eigen::Vector2d> xz_world, std::span<double> out, terrain::QueryStats* stats) {
+  if (v.placement.source == terrain::kFlatSource) {
     std::fill(out.begin(), out.end(), 0.0);
     return;
   }
@@ -289,9 +289,9 @@ void RawHeights(const TerrainRaycaster& rc, const features::TerrainVariant& v,
 
 struct SegmentWork {
   SegmentPlan plan{};
-  FitResult fit;
+  terrain::FitResult fit;
   Status status;
-  QueryStats rays;
+  terrain::QueryStats rays;
   std::vector<double> root;  // [variants][window frames][3]
   std::vector<double> feet;  // [variants][window frames][4]
   std::vector<ClipTerrain::VariantInfo> info;
@@ -316,7 +316,7 @@ class ClipFitter {
  private:
   void Prepare();
   void FitOne(SegmentWork* w, int fit_threads) const;
-  void BuildMap(const std::vector<SegmentWork>& work, ClipTerrain* out, QueryStats* stats) const;
+  void BuildMap(const std::vector<SegmentWork>& work, ClipTerrain* out, terrain::QueryStats* stats) const;
 
   const formats::Config& config_;
   const Terrain& terrain_;
@@ -359,25 +359,25 @@ void ClipFitter::Prepare() {
 
 void ClipFitter::FitOne(SegmentWork* w, int fit_threads) const {
   const SegmentPlan& p = w->plan;
-  features::FootSamples fit_feet;
-  features::FootSamplesFromJoints(feet_, labels_.contacts, frames_, p.window_begin, p.window_end, sole_, airborne_,
+  terrain::FootSamples fit_feet;
+  terrain::FootSamplesFromJoints(feet_, labels_.contacts, frames_, p.window_begin, p.window_end, sole_, airborne_,
                                   kFitStride, &fit_feet);
   if (fit_) {
-    features::FitOptions fo;
+    terrain::FitOptions fo;
     fo.k = config_.terrain.variants;
     fo.flat_threshold_m = config_.terrain.flat_threshold_m;
-    FitRunOptions run;
+    terrain::FitRunOptions run;
     run.threads = fit_threads;
-    w->status = FitSegment(terrain_.raycaster, terrain_.placements, fit_feet, fo, &w->fit, run);
+    w->status = terrain::FitSegment(terrain_.raycaster, terrain_.placements, fit_feet, fo, &w->fit, run);
   } else {
-    w->status = FitFlat(fit_feet, &w->fit);
+    w->status = terrain::FitFlat(fit_feet, &w->fit);
   }
   if (!w->status.ok()) return;
   w->rays.Add(w->fit.rays);
-  const TerrainRaycaster& rc = terrain_.raycaster;
+  const terrain::TerrainRaycaster& rc = terrain_.raycaster;
   // Diagnostics on every frame of the window.
-  features::FootSamples every;
-  features::FootSamplesFromJoints(feet_, labels_.contacts, frames_, p.window_begin, p.window_end, sole_, airborne_, 1,
+  terrain::FootSamples every;
+  terrain::FootSamplesFromJoints(feet_, labels_.contacts, frames_, p.window_begin, p.window_end, sole_, airborne_, 1,
                                   &every);
   std::vector<Eigen::Vector2d> every_xz;
   every.AllXz(&every_xz);
@@ -402,23 +402,23 @@ void ClipFitter::FitOne(SegmentWork* w, int fit_threads) const {
   w->root.resize(nv * root_xz.size());
   w->feet.resize(nv * feet_xz.size());
   for (std::size_t v = 0; v < nv; ++v) {
-    features::TerrainVariant& variant = w->fit.variants[v];
-    VariantHeights(rc, variant, root_xz, std::span<double>(w->root).subspan(v * root_xz.size(), root_xz.size()), &w->rays);
-    VariantHeights(rc, variant, feet_xz, std::span<double>(w->feet).subspan(v * feet_xz.size(), feet_xz.size()), &w->rays);
+    terrain::TerrainVariant& variant = w->fit.variants[v];
+    terrain::VariantHeights(rc, variant, root_xz, std::span<double>(w->root).subspan(v * root_xz.size(), root_xz.size()), &w->rays);
+    terrain::VariantHeights(rc, variant, feet_xz, std::span<double>(w->feet).subspan(v * feet_xz.size(), feet_xz.size()), &w->rays);
     RawHeights(rc, variant, every_xz, raw, &w->rays);
     for (std::size_t c = 0; c < every.contact_y.size(); ++c) {
       w->before_max = std::max(w->before_max, std::abs(every.contact_y[c] - (raw[c] + variant.offset_y)));
     }
-    (void)features::MeasureVariant(every, raw, &variant);
+    (void)terrain::MeasureVariant(every, raw, &variant);
     w->after_max = std::max(w->after_max, variant.max_contact_error_m);
     w->penetration_max = std::max(w->penetration_max, variant.max_penetration_m);
-    const features::Placement& pl = variant.placement;
+    const terrain::Placement& pl = variant.placement;
     w->info.push_back({pl.source, pl.x, pl.z, pl.yaw, variant.offset_y, variant.score.score,
                        variant.max_contact_error_m, variant.max_penetration_m});
   }
 }
 
-void ClipFitter::BuildMap(const std::vector<SegmentWork>& work, ClipTerrain* out, QueryStats* stats) const {
+void ClipFitter::BuildMap(const std::vector<SegmentWork>& work, ClipTerrain* out, terrain::QueryStats* stats) const {
   // Bounds of the root path and the feet, with a margin.
   double lo_x = std::numeric_limits<double>::infinity(), lo_z = lo_x, hi_x = -lo_x, hi_z = -lo_x;
   for (const Eigen::Vector3d& p : feet_) {
@@ -476,7 +476,7 @@ void ClipFitter::BuildMap(const std::vector<SegmentWork>& work, ClipTerrain* out
     const std::size_t nv = work[s].fit.variants.size();
     for (int v = 0; v < out->variants; ++v) {
       const std::size_t use = std::min(static_cast<std::size_t>(v), nv - 1);
-      VariantHeights(terrain_.raycaster, work[s].fit.variants[use], cells[s], h, stats);
+      terrain::VariantHeights(terrain_.raycaster, work[s].fit.variants[use], cells[s], h, stats);
       for (std::size_t k = 0; k < h.size(); ++k) {
         out->map_heights[static_cast<std::size_t>(v) * per_variant + cell_index[s][k]] = static_cast<float>(h[k]);
       }
@@ -510,7 +510,7 @@ Status ClipFitter::Run(int threads, ClipTerrain* out, TerrainedClip* summary) {
   } else {
     for (SegmentWork& w : work) FitOne(&w, threads);
   }
-  QueryStats rays;
+  terrain::QueryStats rays;
   for (const SegmentWork& w : work) {
     if (!w.status.ok()) return w.status;
     rays.Add(w.rays);

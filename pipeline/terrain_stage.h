@@ -10,7 +10,7 @@
 // once per terrain configuration; the frames that get rows are cut into locomotion segments
 // (footstep cycles from the phase, merged to at least kMinSegmentSeconds, split at
 // kMaxSegmentSeconds where there are no steps), and each segment is fitted on the foot
-// points of its window (its frames plus the +-1 s its trajectories reach) with FitSegment:
+// points of its window (its frames plus the +-1 s its trajectories reach) with terrain::FitSegment:
 // k variants (fewer for a flat segment), corrected so the feet touch the ground.
 //
 // Recomputed only when the clip, its labels or a terrain setting changed. Clips run one after

@@ -8,6 +8,8 @@ set(MOCAPFORGE_TEST_DEFS
   MOCAPFORGE_BINARY="$<TARGET_FILE:mocapforge>")
 add_subdirectory(formats)
 add_subdirectory(features)
+add_subdirectory(terrain)
 add_subdirectory(pipeline)
+add_subdirectory(inspect)
 add_subdirectory(cli)
 add_subdirectory(python)

@@ -24,7 +24,7 @@ its edge, as PFNN's np.clip.
 (the (placements x points) coordinates computed per segment) and the source maps are sampled
 directly, which is what mocapforge's FitSegment does with rays.
 
-The score is mocapforge's (features/terrain_fit.h), which is PFNN's with the contact term
+The score is mocapforge's (terrain/terrain_fit.h), which is PFNN's with the contact term
 weighted 1 instead of 0.1 (--pfnn-weights for 0.1), so the top 10 can be compared:
     score = mean(((h_c - mean h_c) - (y_c - mean y_c))^2)
           + mean(max(0, (h_f - mean h_c) - (y_f - mean y_c))^2)

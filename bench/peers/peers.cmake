@@ -4,7 +4,7 @@
 add_executable(mocapforge_bvh ${CMAKE_CURRENT_LIST_DIR}/mocapforge_bvh.cc)
 target_link_libraries(mocapforge_bvh PRIVATE mocapforge_formats)
 add_executable(terrain_peer ${CMAKE_CURRENT_LIST_DIR}/terrain_peer.cc)
-target_link_libraries(terrain_peer PRIVATE mocapforge_pipeline mocapforge_test_support)
+target_link_libraries(terrain_peer PRIVATE mocapforge_terrain mocapforge_test_support)
 find_package(assimp 5 QUIET)
 if(assimp_FOUND)
   add_executable(assimp_bvh ${CMAKE_CURRENT_LIST_DIR}/assimp_bvh.cc)

@@ -1,5 +1,5 @@
 // Terrain fitting, mocapforge's side of the PFNN comparison in bench/peers/run.sh: times
-// pipeline::FitSegment (1 thread) on the synthetic segments of bench/terrain_bench.cc against
+// terrain::FitSegment (1 thread) on the synthetic segments of bench/terrain_bench.cc against
 // 20,000 placements of 128 x 128-cell patches, and with --dump writes the same inputs for
 // bench/peers/numpy_pfnn_fit.py.
 //
@@ -7,8 +7,8 @@
 //                [--dump DIR]
 //
 // World (as bench/terrain_bench.cc, so the figures compare with docs/terrain.md): six
-// generated maps (features::GenerateTerrainSet(1, 6, 512, 0.05), 513 x 513 samples of 0.05 m,
-// origin 0), placements features::SamplePatches(extents, 20000, 6.4 m, seed 7). Segment s is
+// generated maps (terrain::GenerateTerrainSet(1, 6, 512, 0.05), 513 x 513 samples of 0.05 m,
+// origin 0), placements terrain::SamplePatches(extents, 20000, 6.4 m, seed 7). Segment s is
 // BenchSegment(s) of tests/support/synthetic_walk.h, as in terrain_bench: a 4 s walk, foot
 // points at 30 fps, even s walked on a patch of the sources, odd s on a tilted, slightly bumpy
 // floor, 3 mm noise.
@@ -20,17 +20,17 @@
 // (FitOptions::exhaustive: every placement on every point, the same work numpy does) or
 // cpp_bilinear_exhaustive: not FitSegment but a reference for what the rays cost, every
 // placement on every point with formats::Heightmap::At (bilinear, no Embree) and the same
-// kernels (features::ScorePlacements, TopK); no RBF correction.
+// kernels (terrain::ScorePlacements, TopK); no RBF correction.
 //
 // --dump DIR writes (row-major .npy, little-endian):
 //   maps.npy          float32 [6][513][513], heights in m, [map][iz][ix]
 //   placements.npy    float64 [20000][4]: source, x, z, yaw (source_from_patch as in
-//                     features/terrain_fit.h)
+//                     terrain/terrain_fit.h)
 //   segNN_contact.npy float64 [n][3]: world x, z, y of the foot-down points
 //   segNN_free.npy    float64 [m][3]: world x, z, y of the free feet
 //   segNN_airborne.npy float64 [a][3]: world x, z, limit y (none in these walks)
 //   meta.json         cell_m, map origins, patch cells, and per segment: origin_xz (the patch
-//                     frame origin, pipeline::SegmentOrigin), flat, mocapforge's top 10
+//                     frame origin, terrain::SegmentOrigin), flat, mocapforge's top 10
 //                     (coarse to fine and, when timed, exhaustive)
 #include <nlohmann/json.hpp>
 
@@ -47,21 +47,21 @@
 #include <vector>
 
 #include "bench/peers/peer_timing.h"
-#include "features/terrain_fit.h"
-#include "features/terrain_generate.h"
+#include "terrain/terrain_fit.h"
+#include "terrain/terrain_generate.h"
 #include "formats/heightmap.h"
-#include "pipeline/raycaster.h"
-#include "pipeline/terrain_fitter.h"
+#include "terrain/raycaster.h"
+#include "terrain/terrain_fitter.h"
 #include "tests/support/synthetic_walk.h"
 
 namespace {
 
-namespace features = mocapforge::features;
+
 namespace formats = mocapforge::formats;
-namespace pipeline = mocapforge::pipeline;
+namespace terrain = mocapforge::terrain;
 namespace peers = mocapforge::bench_peers;
-using features::FootSamples;
-using features::Placement;
+using terrain::FootSamples;
+using terrain::Placement;
 
 constexpr int kCells = 512;
 constexpr double kCellM = 0.05;
@@ -109,9 +109,9 @@ bool WritePoints(const std::string& path, const std::vector<Eigen::Vector2d>& xz
   return WriteNpy(path, {xz.size(), 3}, rows.data());
 }
 
-std::string Indices(const pipeline::FitResult& result) {
+std::string Indices(const terrain::FitResult& result) {
   std::string s;
-  for (const features::TerrainVariant& v : result.variants) {
+  for (const terrain::TerrainVariant& v : result.variants) {
     if (!s.empty()) s += ",";
     s += std::to_string(v.placement_index);
   }
@@ -123,7 +123,7 @@ std::string Indices(const pipeline::FitResult& result) {
 std::vector<int> BilinearExhaustive(const std::vector<formats::Heightmap>& maps,
                                     std::span<const Placement> placements, const FootSamples& feet,
                                     const Eigen::Vector2d& origin,
-                                    const features::FitOptions& options) {
+                                    const terrain::FitOptions& options) {
   std::vector<Eigen::Vector2d> xz;
   feet.AllXz(&xz);
   for (Eigen::Vector2d& q : xz) q -= origin;
@@ -131,12 +131,12 @@ std::vector<int> BilinearExhaustive(const std::vector<formats::Heightmap>& maps,
   std::vector<double> heights(xz.size());
   std::vector<double> scores(placements.size());
   for (std::size_t p = 0; p < placements.size(); ++p) {
-    features::SourceFromPatch(placements[p], xz, source);
+    terrain::SourceFromPatch(placements[p], xz, source);
     const formats::Heightmap& map = maps[static_cast<std::size_t>(placements[p].source)];
     for (std::size_t i = 0; i < xz.size(); ++i) heights[i] = map.At(source[i].x(), source[i].y());
-    features::ScorePlacements(feet, heights, options, std::span<double>(&scores[p], 1));
+    terrain::ScorePlacements(feet, heights, options, std::span<double>(&scores[p], 1));
   }
-  return features::TopK(scores, options.k);
+  return terrain::TopK(scores, options.k);
 }
 
 [[noreturn]] void Die(const std::string& what) {
@@ -169,14 +169,14 @@ int main(int argc, char** argv) {
     }
   }
 
-  const std::vector<formats::Heightmap> maps = features::GenerateTerrainSet(1, 6, kCells, kCellM);
-  pipeline::TerrainRaycaster caster{pipeline::RaycasterOptions()};
+  const std::vector<formats::Heightmap> maps = terrain::GenerateTerrainSet(1, 6, kCells, kCellM);
+  terrain::TerrainRaycaster caster{terrain::RaycasterOptions()};
   for (const formats::Heightmap& m : maps) {
     if (const auto st = caster.AddHeightmap(m); !st.ok()) Die(st.message());
   }
   if (const auto st = caster.Commit(); !st.ok()) Die(st.message());
   std::vector<Placement> placements;
-  if (const auto st = features::SamplePatches(caster.Extents(), kPlacements, kPatchM, 7,
+  if (const auto st = terrain::SamplePatches(caster.Extents(), kPlacements, kPatchM, 7,
                                               &placements);
       !st.ok()) {
     Die(st.message());
@@ -207,16 +207,16 @@ int main(int argc, char** argv) {
     meta["segments"] = nlohmann::json::array();
   }
 
-  pipeline::FitRunOptions run;
+  terrain::FitRunOptions run;
   run.threads = 1;
   for (int s = 0; s < segments; ++s) {
     const FootSamples feet = mocapforge::testing::BenchSegment(s, caster, placements);
-    features::FitOptions options;
-    pipeline::FitResult result;
+    terrain::FitOptions options;
+    terrain::FitResult result;
     const auto seconds = peers::TimeRepeated(
         [&] {
           const peers::Clock t0 = peers::Now();
-          const auto st = pipeline::FitSegment(caster, placements, feet, options, &result, run);
+          const auto st = terrain::FitSegment(caster, placements, feet, options, &result, run);
           const peers::Clock t1 = peers::Now();
           if (!st.ok()) Die(st.message());
           return t1 - t0;
@@ -233,14 +233,14 @@ int main(int argc, char** argv) {
     seg["top_mocapforge"] = nlohmann::json::array();
     for (const auto& v : result.variants) seg["top_mocapforge"].push_back(v.placement_index);
     if (exhaustive_reps > 0 && !result.flat) {
-      features::FitOptions full = options;
+      terrain::FitOptions full = options;
       full.exhaustive = true;
-      pipeline::FitResult exhaustive;
+      terrain::FitResult exhaustive;
       const auto full_seconds = peers::TimeRepeated(
           [&] {
             const peers::Clock t0 = peers::Now();
             const auto st =
-                pipeline::FitSegment(caster, placements, feet, full, &exhaustive, run);
+                terrain::FitSegment(caster, placements, feet, full, &exhaustive, run);
             const peers::Clock t1 = peers::Now();
             if (!st.ok()) Die(st.message());
             return t1 - t0;

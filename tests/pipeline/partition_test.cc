@@ -25,7 +25,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "pipeline/verify.h"
+#include "inspect/verify.h"
 #include "tests/support/run_program.h"
 #include "tests/support/temp_dir.h"
 
@@ -220,9 +220,9 @@ void PartitionsEqualASingleBuild() {
   for (int i = 0; i < 3; ++i) {
     const std::string part = root / ("parts/part-" + std::to_string(i) + "-of-3");
     if (!fs::exists(part + "/manifest.json")) continue;  // a partition the hash gave no clip
-    const pipeline::VerifyResult v = pipeline::VerifyDataset(part);
+    const inspect::VerifyResult v = inspect::VerifyDataset(part);
     std::string problems;
-    for (const pipeline::VerifyProblem& p : v.problems) problems += pipeline::FormatProblem(p) + "\n";
+    for (const inspect::VerifyProblem& p : v.problems) problems += inspect::FormatProblem(p) + "\n";
     EXPECT_TRUE(v.ok()) << problems;
     ASSERT_TRUE(CollectRows(part, &rows_parts)) << "a row appears in two partitions";
   }

@@ -31,7 +31,7 @@
 #include "formats/sha256.h"
 #include "pipeline/inputs.h"
 #include "pipeline/stages.h"
-#include "pipeline/verify.h"
+#include "inspect/verify.h"
 #include "tests/support/temp_dir.h"
 
 namespace mocapforge {
@@ -55,9 +55,9 @@ void WriteAll(const std::string& path, const std::string& data) {
   std::ofstream(path, std::ios::binary | std::ios::trunc) << data;
 }
 
-std::string Problems(const pipeline::VerifyResult& r) {
+std::string Problems(const inspect::VerifyResult& r) {
   std::string s;
-  for (const pipeline::VerifyProblem& p : r.problems) s += pipeline::FormatProblem(p) + "\n";
+  for (const inspect::VerifyProblem& p : r.problems) s += inspect::FormatProblem(p) + "\n";
   return s;
 }
 
@@ -224,7 +224,7 @@ TEST_F(DemoShards, DirectoryHoldsTheDatasetFiles) {
   }
   EXPECT_EQ(rows, m["totals"]["train_rows"].get<std::int64_t>() + m["totals"]["val_rows"].get<std::int64_t>());
   EXPECT_GT(rows, 500);
-  EXPECT_TRUE(pipeline::VerifyDataset(Out()).ok());
+  EXPECT_TRUE(inspect::VerifyDataset(Out()).ok());
 }
 
 TEST_F(DemoShards, DatasetsDtypesAndShapesMatchTheLayout) {
@@ -437,7 +437,7 @@ TEST(CorpusShards, SplitKeepsClipsAndMirrorsTogetherAndSkipsAnotherSkeleton) {
   EXPECT_EQ(pipeline::SkippedClips(result), 2);  // exit code 1
   const std::string out = config.output.dir;
   ASSERT_TRUE(fs::exists(out + "/manifest.json"));
-  EXPECT_TRUE(pipeline::VerifyDataset(out).ok());
+  EXPECT_TRUE(inspect::VerifyDataset(out).ok());
 
   // Both splits have rows; every clip's rows are in one split, a mirror in its original's.
   const json m = Manifest(out);
@@ -579,7 +579,7 @@ TEST(CorpusShards, MissingOrChangedStatsOrReportIsRewritten) {
     EXPECT_EQ(ReadAll(out + "/stats.h5"), stats);
     EXPECT_EQ(ReadAll(out + "/manifest.json"), manifest);
     EXPECT_EQ(fs::last_write_time(out + "/train-00000.h5"), shard_time);
-    const pipeline::VerifyResult v = pipeline::VerifyDataset(out);
+    const inspect::VerifyResult v = inspect::VerifyDataset(out);
     EXPECT_TRUE(v.ok()) << Problems(v);
     pipeline::PipelineResult third;
     ASSERT_TRUE(Build(config, 2, &third).ok());
@@ -620,7 +620,7 @@ TEST(CorpusShards, ShardsOfABiggerEarlierBuildAreRemovedBeforeTheManifest) {
   EXPECT_LT(listed.size(), before.size());
   EXPECT_EQ(at_failure, listed) << "shards of the earlier build were still there when the manifest was due";
   EXPECT_EQ(ShardLikeFiles(out), listed);
-  const pipeline::VerifyResult v = pipeline::VerifyDataset(out);
+  const inspect::VerifyResult v = inspect::VerifyDataset(out);
   EXPECT_TRUE(v.ok()) << Problems(v);
 }
 
@@ -659,7 +659,7 @@ TEST(CorpusShards, TemporaryFilesOfAKilledRunAreRemoved) {
   for (const std::string& p : leftovers) EXPECT_FALSE(fs::exists(p)) << p;
   EXPECT_TRUE(fs::exists(live));
   fs::remove(live);
-  const pipeline::VerifyResult v = pipeline::VerifyDataset(out);
+  const inspect::VerifyResult v = inspect::VerifyDataset(out);
   EXPECT_TRUE(v.ok()) << Problems(v);
 }
 
@@ -704,7 +704,7 @@ TEST(CorpusShards, SkippedClipTakesNoValidationSlot) {
   const json m = Manifest(config.output.dir);
   EXPECT_GT(m["totals"]["val_rows"].get<int>(), 0);
   EXPECT_FALSE(ShardPaths(config.output.dir, "val").empty());
-  const pipeline::VerifyResult v = pipeline::VerifyDataset(config.output.dir);
+  const inspect::VerifyResult v = inspect::VerifyDataset(config.output.dir);
   EXPECT_TRUE(v.ok()) << Problems(v);
   H5::H5File stats(config.output.dir + "/stats.h5", H5F_ACC_RDONLY);
   H5::Attribute attr = stats.openAttribute("val_groups");
@@ -788,7 +788,7 @@ TEST(CorpusShards, CompressedShardsEqualUncompressedOnesAndDoNotDependOnThreads)
   const json m_plain = Manifest(root / "out-plain");
   ASSERT_EQ(m["shards"].size(), m_plain["shards"].size());
   ASSERT_GE(m["shards"].size(), 3u);
-  const pipeline::VerifyResult v = pipeline::VerifyDataset(out);
+  const inspect::VerifyResult v = inspect::VerifyDataset(out);
   EXPECT_TRUE(v.ok()) << Problems(v);
   std::uint64_t bytes_gz = 0, bytes_plain = 0;
   for (std::size_t k = 0; k < m["shards"].size(); ++k) {

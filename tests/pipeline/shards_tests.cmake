@@ -1,21 +1,12 @@
 # Shard stage and `verify` tests; include()d from tests/pipeline/CMakeLists.txt. Both read the
 # shards with the HDF5 C++ API directly, as an independent reader of the format (docs/format.md).
 add_executable(shards_test shards_test.cc)
-target_link_libraries(shards_test PRIVATE mocapforge_pipeline nlohmann_json::nlohmann_json
+target_link_libraries(shards_test PRIVATE mocapforge_inspect nlohmann_json::nlohmann_json
   HDF5::HDF5 ${HDF5_CXX_LIBRARIES} GTest::gtest_main)
 target_include_directories(shards_test SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(shards_test PRIVATE ${MOCAPFORGE_TEST_DEFS})
 add_dependencies(shards_test mocapforge)
 gtest_discover_tests(shards_test)
-
-# verify_test also runs the mocapforge binary (exit codes, messages, a build killed with SIGKILL).
-add_executable(verify_test verify_test.cc)
-target_link_libraries(verify_test PRIVATE mocapforge_pipeline nlohmann_json::nlohmann_json
-  HDF5::HDF5 ${HDF5_CXX_LIBRARIES} GTest::gtest_main)
-target_include_directories(verify_test SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
-target_compile_definitions(verify_test PRIVATE ${MOCAPFORGE_TEST_DEFS})
-add_dependencies(verify_test mocapforge)
-gtest_discover_tests(verify_test)
 
 # The README's h5py snippet, run by Debian's python3 (python3-h5py, python3-numpy) on the demo
 # dataset that the fixture builds from a copy of samples/ in the build tree.

@@ -4,14 +4,14 @@
 #include <cmath>
 #include <numbers>
 
-#include "features/terrain_generate.h"
-#include "pipeline/terrain_fitter.h"
+#include "terrain/terrain_generate.h"
+#include "terrain/terrain_fitter.h"
 
 namespace mocapforge::testing {
 
 SyntheticWalk MakeSyntheticWalk(std::uint64_t seed, const Eigen::Vector2d& start,
                                 double duration_s, int stride) {
-  features::TerrainRng rng(seed);
+  terrain::TerrainRng rng(seed);
   const double fps = 60.0;
   const double speed = rng.Uniform(1.0, 1.6);
   const double period = rng.Uniform(0.5, 0.6);  // one step
@@ -82,13 +82,13 @@ SyntheticWalk MakeSyntheticWalk(std::uint64_t seed, const Eigen::Vector2d& start
   return w;
 }
 
-features::FootSamples WalkOn(const SyntheticWalk& w, std::span<const double> ground,
+terrain::FootSamples WalkOn(const SyntheticWalk& w, std::span<const double> ground,
                              double noise_m, std::uint64_t seed) {
-  features::TerrainRng rng(seed);
+  terrain::TerrainRng rng(seed);
   // Footstep numbers are 2k + side (toes + 100000), so below 200002 for walks under ~8 min.
   std::vector<double> step_noise(200002);
   for (double& n : step_noise) n = rng.Uniform(-noise_m, noise_m);
-  features::FootSamples feet;
+  terrain::FootSamples feet;
   for (std::size_t i = 0; i < w.xz.size(); ++i) {
     if (w.down[i]) {
       feet.contact_xz.push_back(w.xz[i]);
@@ -102,14 +102,14 @@ features::FootSamples WalkOn(const SyntheticWalk& w, std::span<const double> gro
 }
 
 Eigen::Vector2d WalkOrigin(const SyntheticWalk& w) {
-  features::FootSamples feet;
+  terrain::FootSamples feet;
   feet.contact_xz = w.xz;
   feet.contact_y.assign(w.xz.size(), 0.0);
-  return pipeline::SegmentOrigin(feet);
+  return terrain::SegmentOrigin(feet);
 }
 
-std::vector<double> GroundUnder(const pipeline::TerrainRaycaster& caster,
-                                const features::Placement& placement, const SyntheticWalk& w) {
+std::vector<double> GroundUnder(const terrain::TerrainRaycaster& caster,
+                                const terrain::Placement& placement, const SyntheticWalk& w) {
   const Eigen::Vector2d origin = WalkOrigin(w);
   std::vector<Eigen::Vector2d> patch = w.xz;
   for (Eigen::Vector2d& q : patch) q -= origin;
@@ -118,15 +118,15 @@ std::vector<double> GroundUnder(const pipeline::TerrainRaycaster& caster,
   return ground;
 }
 
-features::FootSamples BenchSegment(int s, const pipeline::TerrainRaycaster& caster,
-                                   std::span<const features::Placement> placements) {
+terrain::FootSamples BenchSegment(int s, const terrain::TerrainRaycaster& caster,
+                                   std::span<const terrain::Placement> placements) {
   const SyntheticWalk walk =
       MakeSyntheticWalk(500 + static_cast<std::uint64_t>(s), Eigen::Vector2d::Zero(), 4.0, 2);
-  features::TerrainRng rng(900 + static_cast<std::uint64_t>(s));
+  terrain::TerrainRng rng(900 + static_cast<std::uint64_t>(s));
   std::vector<double> ground(walk.xz.size());
   if (s % 2 == 0) {
     for (;;) {
-      const features::Placement& truth =
+      const terrain::Placement& truth =
           placements[rng.Below(static_cast<std::uint32_t>(placements.size()))];
       ground = GroundUnder(caster, truth, walk);
       const auto [lo, hi] = std::minmax_element(ground.begin(), ground.end());

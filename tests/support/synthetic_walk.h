@@ -11,8 +11,8 @@
 #include <span>
 #include <vector>
 
-#include "features/terrain_fit.h"
-#include "pipeline/raycaster.h"
+#include "terrain/terrain_fit.h"
+#include "terrain/raycaster.h"
 
 namespace mocapforge::testing {
 
@@ -28,20 +28,20 @@ SyntheticWalk MakeSyntheticWalk(std::uint64_t seed, const Eigen::Vector2d& start
 
 // Foot samples of a walk over `ground` (one height per point): noise per footstep on the
 // contacts (a planted foot's error is a bias, not jitter) and per point on free feet.
-features::FootSamples WalkOn(const SyntheticWalk& walk, std::span<const double> ground,
+terrain::FootSamples WalkOn(const SyntheticWalk& walk, std::span<const double> ground,
                              double noise_m, std::uint64_t seed);
 
 // The walk's patch-frame origin as FitSegment computes it (bounding-box centre of every point).
 Eigen::Vector2d WalkOrigin(const SyntheticWalk& walk);
 
 // The ground under every point of the walk when the patch frame is placed by `placement`.
-std::vector<double> GroundUnder(const pipeline::TerrainRaycaster& caster,
-                                const features::Placement& placement, const SyntheticWalk& walk);
+std::vector<double> GroundUnder(const terrain::TerrainRaycaster& caster,
+                                const terrain::Placement& placement, const SyntheticWalk& walk);
 
 // Segment s of the benchmarks: a 4 s walk from the origin (seed 500 + s), foot points at 30 fps,
 // 3 mm noise. Even s walk on one of `placements` under which the ground spans at least 10 cm
 // (the fitter must find it); odd s on a tilted, slightly bumpy floor that is on no source.
-features::FootSamples BenchSegment(int s, const pipeline::TerrainRaycaster& caster,
-                                   std::span<const features::Placement> placements);
+terrain::FootSamples BenchSegment(int s, const terrain::TerrainRaycaster& caster,
+                                   std::span<const terrain::Placement> placements);
 
 }  // namespace mocapforge::testing

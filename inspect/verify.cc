@@ -1,0 +1,724 @@
+#include "inspect/verify.h"
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <set>
+#include <utility>
+
+#include <nlohmann/json.hpp>
+
+#include "features/gait.h"
+#include "formats/file_io.h"
+#include "formats/h5_file.h"
+#include "formats/sha256.h"
+#include "formats/json_access.h"
+#include "pipeline/shard_stage.h"
+
+namespace mocapforge::inspect {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+bool IsHex64(const std::string& s) {
+  if (s.size() != 64) return false;
+  for (char c : s) {
+    if (!((c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'))) return false;
+  }
+  return true;
+}
+
+// A shard's file name as the shard stage writes it: "train-NNNNN.h5" or "val-NNNNN.h5" (a plain
+// name, no directory part). *split gets "train" or "val".
+bool IsShardName(const std::string& name, std::string* split) {
+  for (const char* prefix : {"train-", "val-"}) {
+    const std::size_t p = std::strlen(prefix);
+    if (name.size() <= p + 3 || name.compare(0, p, prefix) != 0) continue;
+    if (name.compare(name.size() - 3, 3, ".h5") != 0) continue;
+    const std::string digits = name.substr(p, name.size() - p - 3);
+    if (digits.empty()) return false;
+    for (char c : digits) {
+      if (c < '0' || c > '9') return false;
+    }
+    split->assign(prefix, p - 1);
+    return true;
+  }
+  return false;
+}
+
+// Anything a reader's glob would take for a shard (the shard stage's own rule when it removes
+// stale shards): train-* or val-* with the extension .h5. Temporary files (*.h5.tmp-<pid>) are not.
+bool LooksLikeShard(const std::string& name) {
+  return (name.rfind("train-", 0) == 0 || name.rfind("val-", 0) == 0) && fs::path(name).extension() == ".h5";
+}
+
+// ---- the layout JSON (docs/format.md) --------------------------------------------------------
+
+struct BlockInfo {
+  std::string name;
+  int start = 0;
+  int stop = 0;
+};
+
+struct LayoutInfo {
+  std::string name;
+  int x_dim = 0;
+  int y_dim = 0;
+  bool has_phase = false;
+  std::vector<BlockInfo> x, y;
+};
+
+// Checks one side's block list; "" when it is consistent, else what is wrong.
+std::string ParseBlocks(const json& list, const char* side, int dim, std::vector<BlockInfo>* out) {
+  if (!list.is_array() || list.empty()) return std::string("\"") + side + "\" is not a non-empty list of blocks";
+  std::set<std::string> names;
+  int next = 0;
+  for (std::size_t k = 0; k < list.size(); ++k) {
+    const json& b = list[k];
+    const std::string where = std::string(side) + "[" + std::to_string(k) + "]";
+    BlockInfo info;
+    std::int64_t start = 0, stop = 0;
+    if (!formats::GetString(b, "name", &info.name) || info.name.empty()) return where + " has no name";
+    if (!names.insert(info.name).second) return where + ": block name '" + info.name + "' appears twice";
+    if (!formats::GetInt(b, "start", &start) || !formats::GetInt(b, "stop", &stop)) return where + " (" + info.name + ") has no integer start/stop";
+    if (start != next) {
+      return where + " (" + info.name + ") starts at " + std::to_string(start) + ", expected " +
+             std::to_string(next) + " (blocks are contiguous, in order)";
+    }
+    if (stop <= start) return where + " (" + info.name + ") is empty: stop " + std::to_string(stop) + " <= start";
+    const json* shape = formats::Field(b, "shape");
+    if (shape == nullptr || !shape->is_array() || shape->empty()) return where + " (" + info.name + ") has no shape";
+    std::int64_t product = 1;
+    int last = 0;
+    for (const json& d : *shape) {
+      if (!d.is_number_integer() || d.get<std::int64_t>() < 1) return where + " (" + info.name + ") has a shape entry that is not a positive integer";
+      product *= d.get<std::int64_t>();
+      last = d.get<int>();
+    }
+    if (product != stop - start) {
+      return where + " (" + info.name + "): shape " + shape->dump() + " has " + std::to_string(product) +
+             " values for " + std::to_string(stop - start) + " columns";
+    }
+    std::string norm;
+    if (!formats::GetString(b, "norm", &norm) || (norm != "joint" && norm != "other")) {
+      return where + " (" + info.name + "): norm is not \"joint\" or \"other\"";
+    }
+    const json* groups = formats::Field(b, "channel_groups");
+    if (groups == nullptr || !groups->is_array()) return where + " (" + info.name + ") has no channel_groups list";
+    for (const json& g : *groups) {
+      if (!g.is_array()) return where + " (" + info.name + "): a channel group is not a list";
+      for (const json& c : g) {
+        if (!c.is_number_integer() || c.get<std::int64_t>() < 0 || c.get<std::int64_t>() >= last) {
+          return where + " (" + info.name + "): channel group index " + c.dump() + " is outside the last axis [0, " +
+                 std::to_string(last) + ")";
+        }
+      }
+    }
+    info.start = static_cast<int>(start);
+    info.stop = static_cast<int>(stop);
+    next = info.stop;
+    out->push_back(std::move(info));
+  }
+  if (next != dim) {
+    return std::string("the ") + side + " blocks end at column " + std::to_string(next) + ", but " + side +
+           "_dim is " + std::to_string(dim);
+  }
+  return "";
+}
+
+std::string ParseLayout(const std::string& text, LayoutInfo* layout) {
+  const json j = json::parse(text, nullptr, false);
+  if (j.is_discarded()) return "is not valid JSON";
+  if (!j.is_object()) return "is not a JSON object";
+  std::int64_t x_dim = 0, y_dim = 0;
+  if (!formats::GetString(j, "name", &layout->name)) return "has no name";
+  if (!formats::GetInt(j, "x_dim", &x_dim) || x_dim < 1) return "has no positive integer x_dim";
+  if (!formats::GetInt(j, "y_dim", &y_dim) || y_dim < 1) return "has no positive integer y_dim";
+  const json* phase = formats::Field(j, "has_phase");
+  if (phase == nullptr || !phase->is_boolean()) return "has no boolean has_phase";
+  layout->x_dim = static_cast<int>(x_dim);
+  layout->y_dim = static_cast<int>(y_dim);
+  layout->has_phase = phase->get<bool>();
+  const json* x = formats::Field(j, "x");
+  const json* y = formats::Field(j, "y");
+  if (x == nullptr || y == nullptr) return "has no x or y block list";
+  if (std::string e = ParseBlocks(*x, "x", layout->x_dim, &layout->x); !e.empty()) return e;
+  if (std::string e = ParseBlocks(*y, "y", layout->y_dim, &layout->y); !e.empty()) return e;
+  return "";
+}
+
+std::string BlockOf(const std::vector<BlockInfo>& blocks, int column) {
+  for (const BlockInfo& b : blocks) {
+    if (column >= b.start && column < b.stop) return b.name;
+  }
+  return "?";
+}
+
+// ---- the clips table -------------------------------------------------------------------------
+
+struct ClipInfo {
+  std::string name;
+  std::int64_t frames = 0;
+  bool has_mirrored = false;
+  bool mirrored = false;
+  std::string split;  // "" when the table does not say
+};
+
+std::string ParseClips(const std::string& text, std::vector<ClipInfo>* clips) {
+  const json j = json::parse(text, nullptr, false);
+  if (j.is_discarded()) return "is not valid JSON";
+  if (!j.is_array()) return "is not a JSON list";
+  for (std::size_t k = 0; k < j.size(); ++k) {
+    const json& c = j[k];
+    const std::string where = "entry " + std::to_string(k);
+    std::int64_t id = -1;
+    std::string text_value;
+    if (!c.is_object()) return where + " is not an object";
+    if (!formats::GetInt(c, "id", &id) || id != static_cast<std::int64_t>(k)) return where + " has id " + (formats::Field(c, "id") ? formats::Field(c, "id")->dump() : "(none)") + ", expected " + std::to_string(k);
+    if (!formats::GetString(c, "path", &text_value)) return where + " has no path";
+    if (!formats::GetString(c, "sha256", &text_value)) return where + " has no sha256";
+    const json* fps = formats::Field(c, "fps");
+    if (fps == nullptr || !fps->is_number() || !(fps->get<double>() > 0.0)) return where + " has no positive fps";
+    ClipInfo info;
+    if (!formats::GetInt(c, "frames", &info.frames) || info.frames < 0) return where + " has no frame count";
+    (void)formats::GetString(c, "name", &info.name);
+    (void)formats::GetString(c, "split", &info.split);
+    if (const json* m = formats::Field(c, "mirrored"); m != nullptr && m->is_boolean()) {
+      info.has_mirrored = true;
+      info.mirrored = m->get<bool>();
+    }
+    clips->push_back(std::move(info));
+  }
+  return "";
+}
+
+// ---- the checks ------------------------------------------------------------------------------
+
+struct ManifestShard {
+  std::string name;
+  std::string split;
+  std::int64_t rows = -1;
+  std::string sha256;
+  std::int64_t bytes = -1;
+};
+
+// Mismatches between two float arrays of the same size, bit for bit; first index in *first.
+std::size_t CountDifferences(const std::vector<float>& a, const std::vector<float>& b, std::size_t* first) {
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (std::memcmp(&a[i], &b[i], sizeof(float)) != 0) {
+      if (n++ == 0) *first = i;
+    }
+  }
+  return n;
+}
+
+std::string Shape(const std::vector<std::uint64_t>& dims) {
+  std::string s = "[";
+  for (std::size_t i = 0; i < dims.size(); ++i) {
+    if (i > 0) s += ',';
+    s += std::to_string(dims[i]);
+  }
+  return s + "]";
+}
+
+class Verifier {
+ public:
+  explicit Verifier(std::string dir) : dir_(std::move(dir)) {
+    while (dir_.size() > 1 && dir_.back() == '/') dir_.pop_back();
+  }
+
+  VerifyResult Run() {
+    std::error_code ec;
+    if (!fs::is_directory(dir_, ec)) {
+      Problem(dir_, "not a directory");
+      return std::move(result_);
+    }
+    if (!ReadManifest()) return std::move(result_);
+    CheckFiles();
+    CheckStats();
+    for (const ManifestShard& s : shards_) CheckShard(s);
+    CheckSplitRule();
+    return std::move(result_);
+  }
+
+ private:
+  std::string PathOf(const std::string& name) const { return dir_ + "/" + name; }
+  void Problem(const std::string& file, std::string what) { result_.problems.push_back({file, std::move(what)}); }
+
+  // manifest.json: format, version, shard list, stats, layout, totals.
+  bool ReadManifest() {
+    const std::string path = PathOf("manifest.json");
+    std::string text;
+    std::error_code ec;
+    if (!fs::exists(path, ec)) {
+      std::set<std::string> part_dirs;  // sorted
+      for (const fs::directory_entry& e : fs::directory_iterator(dir_, ec)) {
+        const std::string name = e.path().filename().string();
+        if (e.is_directory() && name.rfind("part-", 0) == 0) part_dirs.insert(name);
+      }
+      std::string parts;
+      for (const std::string& name : part_dirs) parts += (parts.empty() ? "" : ", ") + name;
+      if (!parts.empty()) {
+        Problem(path, "missing: this is the directory of a partitioned build; verify each partition's directory (" +
+                          parts + ")");
+      } else {
+        Problem(path, "missing: the dataset is incomplete (a build was interrupted or failed) or this is not a "
+                      "dataset directory");
+      }
+      return false;
+    }
+    if (!formats::ReadFileInto(path, &text).ok()) {
+      Problem(path, "cannot be read");
+      return false;
+    }
+    const json m = json::parse(text, nullptr, false);
+    if (m.is_discarded() || !m.is_object()) {
+      Problem(path, "is not a JSON object");
+      return false;
+    }
+    std::string format;
+    std::int64_t version = 0;
+    if (!formats::GetString(m, "format", &format) || format != "mocapforge-dataset") {
+      Problem(path, "format is " + (formats::Field(m, "format") ? formats::Field(m, "format")->dump() : std::string("missing")) +
+                        ", expected \"mocapforge-dataset\"");
+      return false;
+    }
+    if (!formats::GetInt(m, "format_version", &version) || version != pipeline::kShardFormatVersion) {
+      Problem(path, "format_version is " +
+                        (formats::Field(m, "format_version") ? formats::Field(m, "format_version")->dump() : std::string("missing")) +
+                        ", expected " + std::to_string(pipeline::kShardFormatVersion));
+      return false;
+    }
+    const json* layout = formats::Field(m, "layout");
+    std::int64_t x_dim = 0, y_dim = 0;
+    if (layout == nullptr || !formats::GetInt(*layout, "x_dim", &x_dim) || !formats::GetInt(*layout, "y_dim", &y_dim)) {
+      Problem(path, "layout has no integer x_dim and y_dim");
+    } else {
+      manifest_x_dim_ = x_dim;
+      manifest_y_dim_ = y_dim;
+      (void)formats::GetString(*layout, "name", &manifest_layout_name_);
+    }
+    const json* stats = formats::Field(m, "stats");
+    if (stats == nullptr || !formats::GetString(*stats, "name", &stats_name_) || !formats::GetString(*stats, "sha256", &stats_sha_)) {
+      Problem(path, "stats has no name and sha256");
+      stats_name_.clear();
+    }
+    const json* shards = formats::Field(m, "shards");
+    if (shards == nullptr || !shards->is_array()) {
+      Problem(path, "shards is not a list");
+      return false;
+    }
+    std::set<std::string> names;
+    std::int64_t train_rows = 0, val_rows = 0;
+    for (std::size_t k = 0; k < shards->size(); ++k) {
+      const json& e = (*shards)[k];
+      const std::string where = "shards[" + std::to_string(k) + "]";
+      ManifestShard s;
+      std::string split_of_name;
+      if (!formats::GetString(e, "name", &s.name) || !IsShardName(s.name, &split_of_name)) {
+        Problem(path, where + ": name " + (formats::Field(e, "name") ? formats::Field(e, "name")->dump() : std::string("missing")) +
+                          " is not a shard file name (train-NNNNN.h5 or val-NNNNN.h5)");
+        continue;
+      }
+      if (!names.insert(s.name).second) {
+        Problem(path, where + ": " + s.name + " is listed twice");
+        continue;
+      }
+      if (!formats::GetString(e, "split", &s.split) || s.split != split_of_name) {
+        Problem(path, where + ": split of " + s.name + " is " +
+                          (formats::Field(e, "split") ? formats::Field(e, "split")->dump() : std::string("missing")) + ", expected \"" +
+                          split_of_name + "\"");
+        s.split = split_of_name;
+      }
+      if (!formats::GetInt(e, "rows", &s.rows) || s.rows < 0) Problem(path, where + ": " + s.name + " has no row count");
+      if (!formats::GetString(e, "sha256", &s.sha256) || !IsHex64(s.sha256)) Problem(path, where + ": " + s.name + " has no sha256 (64 lowercase hex digits)");
+      if (!formats::GetInt(e, "bytes", &s.bytes) || s.bytes < 0) Problem(path, where + ": " + s.name + " has no byte size");
+      if (s.rows > 0) (s.split == "val" ? val_rows : train_rows) += s.rows;
+      result_.rows += std::max<std::int64_t>(0, s.rows);
+      shards_.push_back(std::move(s));
+    }
+    result_.shards = static_cast<int>(shards->size());
+    if (shards->empty()) Problem(path, "lists no shards");
+    const json* totals = formats::Field(m, "totals");
+    std::int64_t t_train = -1, t_val = -1, t_shards = -1;
+    if (totals == nullptr || !formats::GetInt(*totals, "train_rows", &t_train) || !formats::GetInt(*totals, "val_rows", &t_val) ||
+        !formats::GetInt(*totals, "shards", &t_shards)) {
+      Problem(path, "totals has no integer train_rows, val_rows and shards");
+    } else {
+      if (t_train != train_rows) Problem(path, "totals.train_rows is " + std::to_string(t_train) + ", the train shards hold " + std::to_string(train_rows));
+      if (t_val != val_rows) Problem(path, "totals.val_rows is " + std::to_string(t_val) + ", the val shards hold " + std::to_string(val_rows));
+      if (t_shards != static_cast<std::int64_t>(shards->size())) {
+        Problem(path, "totals.shards is " + std::to_string(t_shards) + ", the list has " + std::to_string(shards->size()));
+      }
+    }
+    return true;
+  }
+
+  // Each listed shard exists with its size and sha256; no unlisted shard; report.json parses.
+  void CheckFiles() {
+    std::set<std::string> listed;
+    for (const ManifestShard& s : shards_) {
+      listed.insert(s.name);
+      const std::string path = PathOf(s.name);
+      std::error_code ec;
+      if (!fs::is_regular_file(path, ec)) {
+        Problem(path, "missing (listed in the manifest)");
+        continue;
+      }
+      const std::uint64_t bytes = fs::file_size(path, ec);
+      if (s.bytes >= 0 && bytes != static_cast<std::uint64_t>(s.bytes)) {
+        Problem(path, "is " + std::to_string(bytes) + " bytes, the manifest says " + std::to_string(s.bytes) +
+                          " (truncated or replaced)");
+        continue;  // the sha256 cannot match either
+      }
+      std::string sha;
+      if (Status st = formats::Sha256File(path, &sha); !st.ok()) {
+        Problem(path, "cannot be read: " + st.message());
+      } else if (!s.sha256.empty() && sha != s.sha256) {
+        Problem(path, "sha256 is " + sha + ", the manifest says " + s.sha256 + " (the file was modified)");
+      }
+    }
+    std::error_code ec;
+    std::set<std::string> unlisted;
+    for (const fs::directory_entry& e : fs::directory_iterator(dir_, ec)) {
+      const std::string name = e.path().filename().string();
+      if (LooksLikeShard(name) && !listed.count(name)) unlisted.insert(name);
+    }
+    for (const std::string& name : unlisted) {
+      Problem(PathOf(name), "is not listed in the manifest (a shard of another build?)");
+    }
+    const std::string report = PathOf("report.json");
+    std::string text;
+    if (!formats::ReadFileInto(report, &text).ok()) {
+      Problem(report, "missing or unreadable");
+    } else if (const json r = json::parse(text, nullptr, false); r.is_discarded() || !r.is_object()) {
+      Problem(report, "is not a JSON object");
+    }
+  }
+
+  // stats.h5: exists with the manifest's sha256 and reads as statistics.
+  void CheckStats() {
+    if (stats_name_.empty()) return;
+    stats_path_ = PathOf(stats_name_);
+    std::error_code ec;
+    if (!fs::is_regular_file(stats_path_, ec)) {
+      Problem(stats_path_, "missing (named in the manifest)");
+      return;
+    }
+    std::string sha;
+    if (Status st = formats::Sha256File(stats_path_, &sha); !st.ok()) {
+      Problem(stats_path_, "cannot be read: " + st.message());
+      return;
+    }
+    if (sha != stats_sha_) {
+      Problem(stats_path_, "sha256 is " + sha + ", the manifest says " + stats_sha_ + " (the file was modified)");
+    }
+    if (Status st = pipeline::ReadStatsFile(stats_path_, &stats_); !st.ok()) {
+      Problem(stats_path_, "not readable as statistics: " + st.message());
+      return;
+    }
+    have_stats_ = true;
+  }
+
+  void CheckShard(const ManifestShard& entry) {
+    const std::string path = PathOf(entry.name);
+    std::error_code ec;
+    if (!fs::is_regular_file(path, ec)) return;  // reported by CheckFiles
+    std::unique_ptr<formats::H5Reader> r;
+    if (Status st = formats::H5Reader::Open(path, &r); !st.ok()) {
+      Problem(path, "cannot be opened as HDF5: " + st.message());
+      return;
+    }
+    // Root attributes.
+    std::string format, layout_text, clips_text, config_text, version;
+    std::vector<std::int32_t> format_version;
+    if (!r->GetAttribute("/", "format", &format).ok() || format != "mocapforge-shard") {
+      Problem(path, "attribute format is '" + format + "', expected 'mocapforge-shard'");
+    }
+    if (!r->GetAttribute("/", "format_version", &format_version).ok() || format_version.size() != 1 ||
+        format_version[0] != pipeline::kShardFormatVersion) {
+      Problem(path, "attribute format_version is missing or not " + std::to_string(pipeline::kShardFormatVersion));
+    }
+    if (!r->GetAttribute("/", "config", &config_text).ok() || config_text.empty()) {
+      Problem(path, "attribute config (the effective config TOML) is missing or empty");
+    }
+    if (!r->GetAttribute("/", "version", &version).ok() || version.empty()) {
+      Problem(path, "attribute version is missing or empty");
+    }
+    LayoutInfo layout;
+    bool layout_ok = false;
+    if (!r->GetAttribute("/", "layout", &layout_text).ok()) {
+      Problem(path, "attribute layout is missing");
+    } else if (std::string e = ParseLayout(layout_text, &layout); !e.empty()) {
+      Problem(path, "attribute layout " + e);
+    } else {
+      layout_ok = true;
+      if (manifest_x_dim_ >= 0 && (layout.x_dim != manifest_x_dim_ || layout.y_dim != manifest_y_dim_)) {
+        Problem(path, "layout has x_dim " + std::to_string(layout.x_dim) + ", y_dim " + std::to_string(layout.y_dim) +
+                          "; the manifest says " + std::to_string(manifest_x_dim_) + ", " + std::to_string(manifest_y_dim_));
+      }
+      if (!manifest_layout_name_.empty() && layout.name != manifest_layout_name_) {
+        Problem(path, "layout is '" + layout.name + "', the manifest says '" + manifest_layout_name_ + "'");
+      }
+      if (first_layout_.empty()) {
+        first_layout_ = layout_text;
+        first_layout_shard_ = entry.name;
+        if (have_stats_ && json::parse(stats_.layout_json, nullptr, false) != json::parse(layout_text, nullptr, false)) {
+          Problem(stats_path_, "its layout attribute differs from " + entry.name + "'s");
+        }
+      } else if (layout_text != first_layout_) {
+        Problem(path, "layout differs from " + first_layout_shard_ + "'s (one dataset has one layout)");
+      }
+    }
+    std::vector<ClipInfo> clips;
+    bool clips_ok = false;
+    if (!r->GetAttribute("/", "clips", &clips_text).ok()) {
+      Problem(path, "attribute clips is missing");
+    } else if (std::string e = ParseClips(clips_text, &clips); !e.empty()) {
+      Problem(path, "attribute clips " + e);
+    } else {
+      clips_ok = true;
+      if (first_clips_.empty()) {
+        first_clips_ = clips_text;
+        first_clips_shard_ = entry.name;
+        clips_ = clips;
+      } else if (clips_text != first_clips_) {
+        Problem(path, "clips table differs from " + first_clips_shard_ + "'s");
+      }
+    }
+
+    // Shapes.
+    const std::int64_t rows_expected = entry.rows;
+    std::int64_t n = -1;  // the shard's rows, from /X
+    auto shape_of = [&](const std::string& name, std::vector<std::uint64_t>* dims) {
+      if (!r->Exists(name)) {
+        Problem(path, "dataset " + name + " is missing");
+        return false;
+      }
+      if (Status st = r->Shape(name, dims); !st.ok()) {
+        Problem(path, "dataset " + name + ": " + st.message());
+        return false;
+      }
+      return true;
+    };
+    std::vector<std::uint64_t> dims;
+    const std::int64_t x_dim = layout_ok ? layout.x_dim : manifest_x_dim_;
+    const std::int64_t y_dim = layout_ok ? layout.y_dim : manifest_y_dim_;
+    bool x_ok = false, y_ok = false, p_ok = false;
+    if (shape_of("/X", &dims)) {
+      if (dims.size() != 2 || (x_dim >= 0 && dims[1] != static_cast<std::uint64_t>(x_dim))) {
+        Problem(path, "/X has shape " + Shape(dims) + ", expected [N," + std::to_string(x_dim) + "]");
+      } else {
+        n = static_cast<std::int64_t>(dims[0]);
+        x_ok = true;
+      }
+    }
+    if (n >= 0 && rows_expected >= 0 && n != rows_expected) {
+      Problem(path, "has " + std::to_string(n) + " rows, the manifest says " + std::to_string(rows_expected));
+    }
+    if (n < 0) n = rows_expected;
+    const std::string nn = std::to_string(n);
+    if (shape_of("/Y", &dims)) {
+      if (dims.size() != 2 || static_cast<std::int64_t>(dims[0]) != n ||
+          (y_dim >= 0 && dims[1] != static_cast<std::uint64_t>(y_dim))) {
+        Problem(path, "/Y has shape " + Shape(dims) + ", expected [" + nn + "," + std::to_string(y_dim) + "]");
+      } else {
+        y_ok = true;
+      }
+    }
+    if (layout_ok && layout.has_phase) {
+      if (shape_of("/P", &dims)) {
+        if (dims.size() != 1 || static_cast<std::int64_t>(dims[0]) != n) {
+          Problem(path, "/P has shape " + Shape(dims) + ", expected [" + nn + "]");
+        } else {
+          p_ok = true;
+        }
+      }
+    } else if (layout_ok && r->Exists("/P")) {
+      Problem(path, "/P is present but the layout has no phase (has_phase false)");
+    }
+    std::map<std::string, bool> per_row_ok;
+    for (const char* name : {"/clip", "/frame", "/mirrored", "/gait", "/terrain"}) {
+      per_row_ok[name] = false;
+      if (!shape_of(name, &dims)) continue;
+      if (dims.size() != 1 || static_cast<std::int64_t>(dims[0]) != n) {
+        Problem(path, std::string(name) + " has shape " + Shape(dims) + ", expected [" + nn + "]");
+      } else {
+        per_row_ok[name] = true;
+      }
+    }
+    // /norm against stats.h5, bit for bit.
+    struct NormSide {
+      const char* mean;
+      const char* std;
+      std::int64_t dim;
+      const char* stats_group;
+      const std::vector<float>* stats_mean;
+      const std::vector<float>* stats_std;
+    };
+    const NormSide sides[] = {
+        {"/norm/X_mean", "/norm/X_std", x_dim, "/X", &stats_.norm_x.mean, &stats_.norm_x.std},
+        {"/norm/Y_mean", "/norm/Y_std", y_dim, "/Y", &stats_.norm_y.mean, &stats_.norm_y.std}};
+    for (const NormSide& side : sides) {
+      for (const bool is_std : {false, true}) {
+        const std::string name = is_std ? side.std : side.mean;
+        if (!shape_of(name, &dims)) continue;
+        if (dims.size() != 1 || (side.dim >= 0 && dims[0] != static_cast<std::uint64_t>(side.dim))) {
+          Problem(path, name + " has shape " + Shape(dims) + ", expected [" + std::to_string(side.dim) + "]");
+          continue;
+        }
+        std::vector<float> values;
+        if (Status st = r->ReadFloat32(name, &values, &dims); !st.ok()) {
+          Problem(path, "dataset " + name + ": " + st.message());
+          continue;
+        }
+        const std::string stats_name = std::string(side.stats_group) + (is_std ? "/std" : "/mean_used");
+        if (is_std) {
+          for (std::size_t c = 0; c < values.size(); ++c) {
+            if (!(std::isfinite(values[c]) && values[c] > 0.0f)) {
+              Problem(path, name + "[" + std::to_string(c) + "] is " + std::to_string(values[c]) +
+                                ", expected a positive finite std");
+              break;
+            }
+          }
+        }
+        if (!have_stats_) continue;
+        const std::vector<float>& expected = is_std ? *side.stats_std : *side.stats_mean;
+        if (expected.size() != values.size()) {
+          Problem(path, name + " has " + std::to_string(values.size()) + " values, " + stats_name_ + " " + stats_name +
+                            " has " + std::to_string(expected.size()));
+          continue;
+        }
+        std::size_t first = 0;
+        if (const std::size_t d = CountDifferences(values, expected, &first); d > 0) {
+          Problem(path, name + " differs from " + stats_name_ + " " + stats_name + " in " + std::to_string(d) + " of " +
+                            std::to_string(values.size()) + " columns, first column " + std::to_string(first) + " (" +
+                            std::to_string(values[first]) + " vs " + std::to_string(expected[first]) + ")");
+        }
+      }
+    }
+
+    // Values: no NaN or Inf in X, Y, P.
+    auto finite = [&](const std::string& name, const std::vector<BlockInfo>* blocks) {
+      std::vector<float> values;
+      if (Status st = r->ReadFloat32(name, &values, &dims); !st.ok()) {
+        Problem(path, "dataset " + name + ": " + st.message());
+        return;
+      }
+      const std::size_t width = dims.size() == 2 ? static_cast<std::size_t>(dims[1]) : 1;
+      std::size_t bad = 0, first = 0;
+      for (std::size_t i = 0; i < values.size(); ++i) {
+        if (!std::isfinite(values[i]) && bad++ == 0) first = i;
+      }
+      if (bad > 0) {
+        std::string at = "row " + std::to_string(first / width);
+        if (dims.size() == 2) {
+          const int column = static_cast<int>(first % width);
+          at += ", column " + std::to_string(column);
+          if (blocks != nullptr) at += " (block " + BlockOf(*blocks, column) + ")";
+        }
+        Problem(path, name + " has " + std::to_string(bad) + " NaN or Inf value" + (bad == 1 ? "" : "s") +
+                          ", first at " + at);
+      }
+    };
+    if (x_ok) finite("/X", layout_ok ? &layout.x : nullptr);
+    if (y_ok) finite("/Y", layout_ok ? &layout.y : nullptr);
+    if (p_ok) finite("/P", nullptr);
+
+    // Per-row columns against the clips table.
+    if (!clips_ok) return;
+    std::vector<std::uint32_t> clip, frame;
+    std::vector<std::uint8_t> mirrored, gait;
+    if (per_row_ok["/clip"] && r->ReadUInt32("/clip", &clip, &dims).ok()) {
+      if (per_row_ok["/frame"] && !r->ReadUInt32("/frame", &frame, &dims).ok()) frame.clear();
+      if (per_row_ok["/mirrored"] && !r->ReadUInt8("/mirrored", &mirrored, &dims).ok()) mirrored.clear();
+      std::size_t out_of_range = 0, wrong_split = 0, wrong_mirror = 0, bad_frame = 0;
+      std::size_t first_range = 0, first_split = 0, first_mirror = 0, first_frame = 0;
+      for (std::size_t i = 0; i < clip.size(); ++i) {
+        if (clip[i] >= clips.size()) {
+          if (out_of_range++ == 0) first_range = i;
+          continue;
+        }
+        const ClipInfo& c = clips[clip[i]];
+        used_clips_[clip[i]].insert(entry.split);
+        if (!c.split.empty() && c.split != entry.split && wrong_split++ == 0) first_split = i;
+        if (i < mirrored.size() && c.has_mirrored && (mirrored[i] != 0) != c.mirrored && wrong_mirror++ == 0) first_mirror = i;
+        if (i < frame.size() && static_cast<std::int64_t>(frame[i]) >= c.frames && bad_frame++ == 0) first_frame = i;
+      }
+      if (out_of_range > 0) {
+        Problem(path, "/clip: " + std::to_string(out_of_range) + " rows name a clip outside the clips table (" +
+                          std::to_string(clips.size()) + " entries), first at row " + std::to_string(first_range) +
+                          " (value " + std::to_string(clip[first_range]) + ")");
+      }
+      if (wrong_split > 0) {
+        Problem(path, "/clip: " + std::to_string(wrong_split) + " rows come from a clip of the other split, first at row " +
+                          std::to_string(first_split) + " (clip " + std::to_string(clip[first_split]) + ", " +
+                          clips[clip[first_split]].split + ")");
+      }
+      if (wrong_mirror > 0) {
+        Problem(path, "/mirrored: " + std::to_string(wrong_mirror) + " rows disagree with their clip's mirrored flag, "
+                          "first at row " + std::to_string(first_mirror));
+      }
+      if (bad_frame > 0) {
+        Problem(path, "/frame: " + std::to_string(bad_frame) + " rows name a frame beyond their clip's frames, first at row " +
+                          std::to_string(first_frame) + " (frame " + std::to_string(frame[first_frame]) + " of " +
+                          std::to_string(clips[clip[first_frame]].frames) + ")");
+      }
+    }
+    if (per_row_ok["/gait"] && r->ReadUInt8("/gait", &gait, &dims).ok()) {
+      for (std::size_t i = 0; i < gait.size(); ++i) {
+        if (gait[i] >= features::kGaitClasses) {
+          Problem(path, "/gait: row " + std::to_string(i) + " has class " + std::to_string(gait[i]) + ", expected 0.." +
+                            std::to_string(features::kGaitClasses - 1));
+          break;
+        }
+      }
+    }
+  }
+
+  // Train and validation are split by clip: a clip's rows are in one split, and a mirror is in
+  // its original's split.
+  void CheckSplitRule() {
+    const std::string path = shards_.empty() ? dir_ : PathOf(shards_.front().name);
+    for (const auto& [id, splits] : used_clips_) {
+      if (splits.size() > 1) {
+        const std::string name = id < clips_.size() ? " (" + clips_[id].name + ")" : "";
+        Problem(dir_, "clip " + std::to_string(id) + name + " has rows in both train and val shards");
+      }
+    }
+    std::map<std::string, std::string> split_of_original;
+    for (const ClipInfo& c : clips_) {
+      if (c.name.empty() || c.split.empty()) continue;
+      const std::string original = pipeline::OriginalId(c.name);
+      auto [it, inserted] = split_of_original.emplace(original, c.split);
+      if (!inserted && it->second != c.split) {
+        Problem(path, "clips table: " + c.name + " is in " + c.split + " but its original " + original + " is in " + it->second +
+                          " (a mirror goes with its original)");
+      }
+    }
+  }
+
+  std::string dir_;
+  VerifyResult result_;
+  std::vector<ManifestShard> shards_;
+  std::int64_t manifest_x_dim_ = -1, manifest_y_dim_ = -1;
+  std::string manifest_layout_name_;
+  std::string stats_name_, stats_sha_, stats_path_;
+  pipeline::StatsFile stats_;
+  bool have_stats_ = false;
+  std::string first_layout_, first_layout_shard_, first_clips_, first_clips_shard_;
+  std::vector<ClipInfo> clips_;                       // of the first shard that has a valid table
+  std::map<std::uint32_t, std::set<std::string>> used_clips_;  // clip id -> splits of its rows
+};
+
+}  // namespace
+
+VerifyResult VerifyDataset(const std::string& dir) { return Verifier(dir).Run(); }
+
+std::string FormatProblem(const VerifyProblem& problem) { return problem.file + ": " + problem.what; }
+
+}  // namespace mocapforge::inspect

@@ -1,6 +1,0 @@
-# Terrain generation and fitting kernel tests; include()d from tests/features/CMakeLists.txt.
-foreach(name terrain_generate_test terrain_fit_test)
-  add_executable(${name} ${name}.cc)
-  target_link_libraries(${name} PRIVATE mocapforge_features GTest::gtest_main)
-  gtest_discover_tests(${name})
-endforeach()
