@@ -1,8 +1,9 @@
-# Tests mirror the source tree. Paths to the shared corpus and the samples are compile-time
-# definitions, so tests run from any directory.
+# Tests mirror the source tree. Paths to the test corpus (tests/data/corpus: the real
+# captures the tests read, part of the repository) and the samples are compile-time
+# definitions, so tests run from any directory and a clone needs nothing beside it.
 include(GoogleTest)
 set(MOCAPFORGE_TEST_DEFS
-  MOCAPFORGE_CORPUS_DIR="${PROJECT_SOURCE_DIR}/../shared/corpus"
+  MOCAPFORGE_CORPUS_DIR="${PROJECT_SOURCE_DIR}/tests/data/corpus"
   MOCAPFORGE_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples"
   MOCAPFORGE_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
   MOCAPFORGE_BINARY="$<TARGET_FILE:mocapforge>")

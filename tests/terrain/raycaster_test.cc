@@ -702,7 +702,7 @@ TEST_F(Fitting, CoarseToFineTopKEqualsExhaustiveOnRealisticSegments) {
   // The bench (BM_TopKAgreement) measures the same on 20,000 placements.
   std::vector<FootSamples> segments = CorpusSegments();
   const std::size_t real = segments.size();
-  if (real == 0) std::cout << "corpus clip cmu/01_01.bvh not found: synthetic segments only\n";
+  ASSERT_GT(real, 0u) << "no segments from " MOCAPFORGE_CORPUS_DIR "/cmu/01_01.bvh (missing or unreadable)";
   terrain::TerrainRng rng(99);
   for (int s = 0; s < 20; ++s) {
     const SyntheticWalk walk = MakeSyntheticWalk(1000 + static_cast<std::uint64_t>(s), {0.0, 0.0}, 4.0, 2);
