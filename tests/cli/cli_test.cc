@@ -5,15 +5,10 @@
 #include <gtest/gtest.h>
 
 #include <H5Cpp.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -22,6 +17,8 @@
 
 #include "formats/bvh.h"
 #include "pipeline/raw_clip.h"
+#include "tests/support/run_program.h"
+#include "tests/support/temp_dir.h"
 
 namespace mocapforge {
 namespace {
@@ -30,85 +27,25 @@ namespace fs = std::filesystem;
 
 // ---- helpers ----------------------------------------------------------------------------
 
-class ScratchDir {
+using testing::ReadAll;
+using testing::RunResult;
+
+// A fresh temporary directory (tests/support/temp_dir.h) that lists its entries.
+class ScratchDir : public testing::TempDir {
  public:
-  ScratchDir() {
-    std::string pattern = (fs::temp_directory_path() / "mocapforge-cli-test-XXXXXX").string();
-    if (::mkdtemp(pattern.data()) != nullptr) path_ = pattern;
-  }
-  ~ScratchDir() {
-    std::error_code ec;
-    if (!path_.empty()) fs::remove_all(path_, ec);
-  }
-  std::string operator/(const std::string& name) const { return path_ + "/" + name; }
-  std::string Write(const std::string& name, const std::string& text) const {
-    const std::string p = *this / name;
-    std::ofstream(p, std::ios::binary) << text;
-    return p;
-  }
-  // Names of the entries in the directory, sorted.
+  // Names of the entries in the directory (or its subdirectory `sub`), sorted.
   std::vector<std::string> Entries(const std::string& sub = "") const {
     std::vector<std::string> names;
-    for (const auto& e : fs::directory_iterator(sub.empty() ? path_ : *this / sub)) {
+    for (const auto& e : fs::directory_iterator(sub.empty() ? path() : *this / sub)) {
       names.push_back(e.path().filename().string());
     }
     std::sort(names.begin(), names.end());
     return names;
   }
-  const std::string& path() const { return path_; }
-
- private:
-  std::string path_;
 };
 
-std::string Quote(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) {
-    if (c == '\'') {
-      out += "'\\''";
-    } else {
-      out += c;
-    }
-  }
-  return out + "'";
-}
-
-std::string ReadAll(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-struct RunResult {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-};
-
-// Runs the binary with `args`, capturing stdout and stderr in files of a private directory.
 RunResult RunMocapforge(const std::vector<std::string>& args) {
-  static const ScratchDir io;  // removed when the test program exits
-  static int counter = 0;
-  const std::string out_path = io / ("out-" + std::to_string(counter));
-  const std::string err_path = io / ("err-" + std::to_string(counter));
-  ++counter;
-  std::string command = Quote(MOCAPFORGE_BINARY);
-  for (const std::string& a : args) {
-    command += ' ';
-    command += Quote(a);
-  }
-  command += " >";
-  command += Quote(out_path);
-  command += " 2>";
-  command += Quote(err_path);
-  command += " </dev/null";
-  const int status = std::system(command.c_str());
-  RunResult r;
-  if (status != -1 && WIFEXITED(status)) r.exit_code = WEXITSTATUS(status);
-  r.out = ReadAll(out_path);
-  r.err = ReadAll(err_path);
-  return r;
+  return testing::RunProgram(MOCAPFORGE_BINARY, args);
 }
 
 std::string Describe(const std::vector<std::string>& args, const RunResult& r) {

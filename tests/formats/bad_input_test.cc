@@ -8,8 +8,6 @@
 // Rows under big/ (100 MB lines, 10,000- and 65,536-joint hierarchies) are written at test
 // time into a temporary directory by make_bad.py --big, one file per test, then removed.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <cctype>
 #include <chrono>
@@ -26,6 +24,7 @@
 #include <vector>
 
 #include "formats/h5_file.h"
+#include "tests/support/run_program.h"
 #include "tests/support/temp_dir.h"
 
 namespace mocapforge {
@@ -83,24 +82,7 @@ std::vector<Row> ReadTable() {
 
 using ScratchDir = ::mocapforge::testing::TempDir;  // tests/support/temp_dir.h
 
-std::string Quote(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) {
-    if (c == '\'') {
-      out += "'\\''";
-    } else {
-      out += c;
-    }
-  }
-  return out + "'";
-}
-
-std::string ReadAll(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using testing::Quote;
 
 struct RunResult {
   int exit_code = -1;  // -1: did not exit normally (killed by a limit)
@@ -110,48 +92,34 @@ struct RunResult {
   double wall_s = 0.0;
 };
 
-// Runs `mocapforge args...` in a shell that sets the limits first.
-RunResult RunMocapforge(const ScratchDir& io, const std::vector<std::string>& args) {
-  static int counter = 0;
-  const std::string out_path = io / ("out-" + std::to_string(counter));
-  const std::string err_path = io / ("err-" + std::to_string(counter));
-  ++counter;
+// Runs `mocapforge args...` (testing::RunProgram, tests/support/run_program.h) in a shell
+// that sets the limits first: `sh -c SCRIPT mocapforge args...`, the script exec-ing the
+// binary ($0) with its arguments ($@).
+RunResult RunMocapforge(const std::vector<std::string>& args) {
   // Appended piece by piece: GCC 12 warns (-Wrestrict, a false positive) on "literal" + string.
-  std::string command = "ulimit -t ";
-  command += std::to_string(kCpuSeconds);
+  std::string script = "ulimit -t ";
+  script += std::to_string(kCpuSeconds);
 #ifndef MOCAPFORGE_SANITIZED  // AddressSanitizer reserves terabytes of address space
-  command += "; ulimit -v ";
-  command += std::to_string(kMemoryKiB);
+  script += "; ulimit -v ";
+  script += std::to_string(kMemoryKiB);
 #endif
-  command += "; exec timeout -s KILL ";
-  command += std::to_string(kWallSeconds);
-  command += ' ';
-  command += Quote(MOCAPFORGE_BINARY);
-  for (const std::string& a : args) {
-    command += ' ';
-    command += Quote(a);
-  }
-  command += " >";
-  command += Quote(out_path);
-  command += " 2>";
-  command += Quote(err_path);
-  command += " </dev/null";
+  script += "; exec timeout -s KILL ";
+  script += std::to_string(kWallSeconds);
+  script += " \"$0\" \"$@\"";
+  std::vector<std::string> sh_args = {"-c", script, MOCAPFORGE_BINARY};
+  sh_args.insert(sh_args.end(), args.begin(), args.end());
   const auto start = std::chrono::steady_clock::now();
-  const int status = std::system(("sh -c " + Quote(command)).c_str());
+  const testing::RunResult run = testing::RunProgram("/bin/sh", sh_args);
   RunResult r;
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  if (status != -1 && WIFEXITED(status)) {
-    r.exit_code = WEXITSTATUS(status);
-    // sh reports a child killed by signal N as exit code 128 + N.
-    if (r.exit_code > 128) {
-      r.signal = r.exit_code - 128;
-      r.exit_code = -1;
-    }
+  r.exit_code = run.exit_code;
+  // sh reports a child killed by signal N as exit code 128 + N.
+  if (r.exit_code > 128) {
+    r.signal = r.exit_code - 128;
+    r.exit_code = -1;
   }
-  r.out = ReadAll(out_path);
-  r.err = ReadAll(err_path);
-  std::remove(out_path.c_str());
-  std::remove(err_path.c_str());
+  r.out = run.out;
+  r.err = run.err;
   return r;
 }
 
@@ -174,7 +142,7 @@ struct Motion {
 
 // Fills *m (with the fk arrays when `fk`); failures are fatal to the calling test.
 void MotionOf(const ScratchDir& io, const std::string& path, bool fk_too, Motion* m) {
-  const RunResult inspect = RunMocapforge(io, {"inspect", "--json", path});
+  const RunResult inspect = RunMocapforge({"inspect", "--json", path});
   ASSERT_EQ(inspect.exit_code, 0) << Describe(path, inspect);
   m->summary = nlohmann::json::parse(inspect.out, nullptr, false);
   ASSERT_FALSE(m->summary.is_discarded())
@@ -184,7 +152,7 @@ void MotionOf(const ScratchDir& io, const std::string& path, bool fk_too, Motion
   if (!fk_too) return;
 
   const std::string h5 = io / "fk.h5";
-  const RunResult fk = RunMocapforge(io, {"fk", path, "-o", h5});
+  const RunResult fk = RunMocapforge({"fk", path, "-o", h5});
   ASSERT_EQ(fk.exit_code, 0) << "fk: " << Describe(path, fk);
   std::unique_ptr<formats::H5Reader> reader;
   ASSERT_TRUE(formats::H5Reader::Open(h5, &reader).ok());
@@ -218,7 +186,7 @@ TEST_P(BadInput, BehavesAsTheTableSays) {
   }
   ASSERT_TRUE(fs::is_regular_file(path)) << path << " is missing: run tests/data/bad/make_bad.py";
 
-  const RunResult r = RunMocapforge(io, {"inspect", "--json", path});
+  const RunResult r = RunMocapforge({"inspect", "--json", path});
   ASSERT_EQ(r.exit_code, row.exit_code) << Describe(path, r);
   if (row.outcome == "rejected") {
     EXPECT_TRUE(r.out.empty()) << r.out.substr(0, 500);
@@ -270,7 +238,7 @@ TEST(BadInputLimits, FkWritesTenThousandJoints) {
                               Quote(io / "big") + " deep_10000_joints.bvh";
   ASSERT_EQ(std::system(command.c_str()), 0) << command;
   const RunResult fk =
-      RunMocapforge(io, {"fk", io / "big/deep_10000_joints.bvh", "-o", io / "fk.h5"});
+      RunMocapforge({"fk", io / "big/deep_10000_joints.bvh", "-o", io / "fk.h5"});
   ASSERT_EQ(fk.exit_code, 0) << fk.err;
   std::unique_ptr<formats::H5Reader> r;
   ASSERT_TRUE(formats::H5Reader::Open(io / "fk.h5", &r).ok());
