@@ -10,6 +10,7 @@ add_library(mocapforge_pipeline STATIC
   terrain_stage.cc
   features_stage.cc
   shard_stage.cc
+  slurm_script.cc
 )
 target_link_libraries(mocapforge_pipeline
   PUBLIC mocapforge_terrain nlohmann_json::nlohmann_json
