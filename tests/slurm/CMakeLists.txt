@@ -1,0 +1,7 @@
+# Slurm (issue #18): the generated job script (slurm_script_test, no Slurm needed) and the chain
+# on a live single-node cluster (slurm_chain_test, run inside scripts/slurm_cluster.sh, which
+# starts and stops the cluster: it needs root and Debian's slurmctld, slurmd, slurm-client and
+# munge, which ./run.sh installs; without them it fails saying why).
+add_executable(slurm_script_test slurm_script_test.cc)
+target_link_libraries(slurm_script_test PRIVATE mocapforge_pipeline GTest::gtest_main)
+gtest_discover_tests(slurm_script_test)
