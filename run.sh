@@ -17,6 +17,8 @@ PACKAGES=(
   clang
   python3-h5py python3-numpy python3-torch
   parallel
+  # A throw-away single-node Slurm cluster for the job-array test (scripts/slurm_cluster.sh).
+  slurmctld slurmd slurm-client munge
 )
 
 install_missing() {

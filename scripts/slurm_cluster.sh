@@ -10,6 +10,7 @@
 #   scripts/slurm_cluster.sh start DIR         start one in the new directory DIR; prints the
 #                                              export line for SLURM_CONF
 #   scripts/slurm_cluster.sh stop DIR          stop the daemons by their pid files, remove DIR
+# With run, a watchdog in its own session also stops the cluster if the script is killed.
 # It must run as root (slurmd starts jobs as their users; munged and SlurmUser=root); otherwise
 # it fails saying so. Daemon logs are printed when the cluster cannot start.
 set -euo pipefail
@@ -124,14 +125,15 @@ stop_daemon() {
   kill "$pid" 2>/dev/null || return 0
   for _ in $(seq 50); do
     kill -0 "$pid" 2>/dev/null || return 0
+    [ "$(ps -o stat= -p "$pid" 2>/dev/null | cut -c1)" != Z ] || return 0  # exited, not yet reaped
     sleep 0.2
   done
   kill -9 "$pid" 2>/dev/null || true
 }
 
-stop() {
+# Stops whatever of a cluster runs in DIR (nothing when it did not start) and removes DIR.
+cleanup() {
   local dir=$1
-  [ -e "$dir/slurm.conf" ] || [ -d "$dir/munge" ] || die "$dir is not a cluster directory"
   # Jobs still running belong to slurmd's children (slurmstepd): cancel them first.
   if [ -e "$dir/slurm.conf" ] && [ -s "$dir/run/slurmctld.pid" ]; then
     SLURM_CONF=$dir/slurm.conf timeout 10 scancel --full --user="$(id -un)" 2>/dev/null || true
@@ -140,6 +142,12 @@ stop() {
   stop_daemon "$dir/run/slurmctld.pid"
   stop_daemon "$dir/run/munged.pid"
   rm -rf "$dir"
+}
+
+stop() {
+  local dir=$1
+  [ -e "$dir/slurm.conf" ] || [ -d "$dir/munge" ] || die "$dir is not a cluster directory"
+  cleanup "$dir"
 }
 
 case "${1:-}" in
@@ -156,13 +164,22 @@ case "${1:-}" in
     [ $# -ge 2 ] || die "usage: slurm_cluster.sh run CMD [ARG...]"
     shift
     dir=$(mktemp -d "${TMPDIR:-/tmp}/mocapforge-slurm-XXXXXX")
-    trap 'stop "$dir"' EXIT
+    # A watchdog in its own session stops the cluster should this script be killed (SIGKILL,
+    # a test runner's time-out), since then no trap runs.
+    setsid "$0" watch "$$" "$dir" </dev/null >/dev/null 2>&1 &
+    watchdog=$!
+    trap 'kill "$watchdog" 2>/dev/null; cleanup "$dir"' EXIT
     trap 'exit 130' INT TERM
     start "$dir" >/dev/null
     export MOCAPFORGE_SLURM_DIR=$dir
     code=0
     "$@" || code=$?
     exit "$code"
+    ;;
+  watch)
+    [ $# -eq 3 ] || die "usage: slurm_cluster.sh watch PID DIR"
+    while kill -0 "$2" 2>/dev/null; do sleep 1; done
+    [ ! -d "$3" ] || cleanup "$3"
     ;;
   *)
     die "usage: slurm_cluster.sh run CMD [ARG...] | start DIR | stop DIR"
