@@ -52,12 +52,14 @@ std::string CommandLine(const SlurmArgs& args) {
   return line;
 }
 
-// Runs `bash script`, which submits the chain and prints the job ids; its exit code.
+// Runs `/bin/bash script`, which submits the chain and prints the job ids; the exit code of
+// DESIGN.md section 9 (2 when the script finds no sbatch, 4 when sbatch fails).
 int SubmitScript(const std::string& script) {
-  const char* argv[] = {"bash", script.c_str(), nullptr};
+  const char* argv[] = {"/bin/bash", script.c_str(), nullptr};
   pid_t pid = 0;
-  if (::posix_spawnp(&pid, "bash", nullptr, nullptr, const_cast<char* const*>(argv), environ) != 0) {
-    return ReportError(Status::Error(ErrorKind::kIo, "slurm: cannot run bash to submit " + script));
+  if (::posix_spawn(&pid, argv[0], nullptr, nullptr, const_cast<char* const*>(argv), environ) != 0) {
+    std::fprintf(stderr, "mocapforge: error: slurm: cannot run /bin/bash to submit %s\n", script.c_str());
+    return 4;
   }
   int status = 0;
   if (::waitpid(pid, &status, 0) != pid || !WIFEXITED(status)) {
@@ -90,7 +92,10 @@ int RunSlurm(const SlurmArgs& args) {
     std::fwrite(script.data(), 1, script.size(), stdout);
     return 0;
   }
-  if (Status s = formats::WriteFileAtomic(options.script_path, script); !s.ok()) return ReportError(s);
+  if (Status s = formats::WriteFileAtomic(options.script_path, script); !s.ok()) {
+    ReportError(s);
+    return 4;  // the output could not be written
+  }
   ::chmod(options.script_path.c_str(), 0755);
   if (!args.submit) {
     std::fprintf(stderr, "slurm: wrote %s; submit the chain with: bash %s\n", options.script_path.c_str(),
@@ -108,9 +113,7 @@ void AddSlurmCommand(CLI::App& root, std::vector<Command>* commands) {
       "slurm", "Write the partitioned build as a Slurm job chain: a job array of N 'build --partition I/N' "
                "tasks, merge-stats after it, then the array again for the shards (docs/scaling.md, \"Slurm\")");
   app->add_option("config", args->config, "Config TOML file")->required();
-  app->add_option("--partitions", args->partitions, "N: the number of partitions (array tasks)")
-      ->required()
-      ->check(CLI::PositiveNumber);
+  app->add_option("--partitions", args->partitions, "N: the number of partitions (array tasks), >= 1")->required();
   app->add_option("--sbatch-option", args->sbatch_options,
                   "An sbatch option for every job, as an #SBATCH line; repeatable "
                   "(--sbatch-option=--time=04:00:00 --sbatch-option=--cpus-per-task=8; -j follows it)")

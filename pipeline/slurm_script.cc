@@ -11,7 +11,8 @@ namespace {
 // apart. Exit code 1 of build means skipped clips (their reasons are in report.json), which is
 // not a failure of the chain.
 constexpr std::string_view kBody = R"sh(step=${1:-submit}
-self=${2:-$(readlink -f "$0")}
+self=${2:-$0}
+[[ $self == /* ]] || self=$PWD/$self
 
 fail() {  # fail CODE MESSAGE
   echo "mocapforge-slurm: $2" >&2

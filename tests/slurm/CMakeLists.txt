@@ -4,6 +4,8 @@
 # munge, which ./run.sh installs; without them it fails saying why).
 add_executable(slurm_script_test slurm_script_test.cc)
 target_link_libraries(slurm_script_test PRIVATE mocapforge_pipeline GTest::gtest_main)
+target_compile_definitions(slurm_script_test PRIVATE ${MOCAPFORGE_TEST_DEFS})
+add_dependencies(slurm_script_test mocapforge)
 gtest_discover_tests(slurm_script_test)
 
 add_executable(slurm_chain_test slurm_chain_test.cc)
