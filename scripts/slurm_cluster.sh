@@ -94,7 +94,7 @@ start() {
       die "$tool is not installed (Debian 12 packages slurmctld slurmd slurm-client munge; ./run.sh installs them)"
   done
   mkdir -p "$dir"/{munge,state,spool,run,log}
-  chmod 0700 "$dir/munge"
+  chmod 0755 "$dir/munge"  # the socket is for every local user; the key inside is 0400
   mungekey --create --keyfile="$dir/munge/munge.key" --force 2>/dev/null ||
     dd if=/dev/urandom of="$dir/munge/munge.key" bs=1024 count=1 status=none
   chmod 0400 "$dir/munge/munge.key"
@@ -174,6 +174,7 @@ case "${1:-}" in
     export MOCAPFORGE_SLURM_DIR=$dir
     code=0
     "$@" || code=$?
+    [ "$code" -eq 0 ] || show_logs "$dir"  # the daemons' side of a failure
     exit "$code"
     ;;
   watch)
