@@ -14,7 +14,7 @@
 #include "formats/file_io.h"
 #include "formats/h5_file.h"
 #include "formats/json_access.h"
-#include "pipeline/shard_stage.h"
+#include "pipeline/dataset_files.h"
 
 namespace mocapforge::inspect {
 namespace {
@@ -29,34 +29,17 @@ Status Bad(std::string message) { return Status::Error(ErrorKind::kBadInput, std
 // One manifest's shards, names prefixed with `prefix` ("" or "part-0-of-2/").
 Status ReadManifest(const std::string& dir, const std::string& prefix, DatasetInfo* info) {
   const std::string path = dir + "/" + prefix + "manifest.json";
-  std::string text;
-  if (Status s = formats::ReadFileInto(path, &text); !s.ok()) return Bad(path + ": cannot be read");
-  const json m = json::parse(text, nullptr, false);
-  std::string format;
-  std::int64_t version = 0;
-  if (m.is_discarded() || !m.is_object()) return Bad(path + ": is not a JSON object");
-  if (!formats::GetString(m, "format", &format) || format != "mocapforge-dataset") {
-    return Bad(path + ": format is not \"mocapforge-dataset\"");
-  }
-  if (!formats::GetInt(m, "format_version", &version) || version != pipeline::kShardFormatVersion) {
-    return Bad(path + ": format_version is not " + std::to_string(pipeline::kShardFormatVersion));
-  }
-  const json* shards = formats::Field(m, "shards");
-  if (shards == nullptr || !shards->is_array()) return Bad(path + ": shards is not a list");
-  for (std::size_t k = 0; k < shards->size(); ++k) {
-    const json& e = (*shards)[k];
+  pipeline::Manifest m;
+  if (Status s = pipeline::ReadManifest(path, &m); !s.ok()) return s;
+  for (const pipeline::ShardInfo& e : m.shards) {
     DatasetShard s;
-    std::string name;
-    if (!formats::GetString(e, "name", &name) || name.empty() || name.find('/') != std::string::npos ||
-        !formats::GetString(e, "split", &s.split) || (s.split != "train" && s.split != "val") || !formats::GetInt(e, "rows", &s.rows) ||
-        s.rows < 0) {
-      return Bad(path + ": shards[" + std::to_string(k) + "] has no name, split (\"train\" or \"val\") and rows");
-    }
-    (void)formats::GetInt(e, "bytes", &s.bytes);
-    s.name = prefix + name;
+    s.name = prefix + e.name;
     s.path = dir + "/" + s.name;
+    s.split = e.split;
+    s.rows = e.rows;
+    s.bytes = e.bytes;
     (s.split == "train" ? info->train_rows : info->val_rows) += s.rows;
-    info->bytes += std::max<std::int64_t>(0, s.bytes);
+    info->bytes += s.bytes;
     info->shards.push_back(std::move(s));
   }
   info->manifests.push_back(path);

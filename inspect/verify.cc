@@ -1,6 +1,7 @@
 #include "inspect/verify.h"
 
 #include <cmath>
+#include <algorithm>
 #include <cstring>
 #include <filesystem>
 #include <map>
@@ -15,45 +16,14 @@
 #include "formats/h5_file.h"
 #include "formats/sha256.h"
 #include "formats/json_access.h"
-#include "pipeline/shard_stage.h"
+#include "pipeline/dataset_files.h"
+#include "pipeline/dataset_split.h"
 
 namespace mocapforge::inspect {
 namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-bool IsHex64(const std::string& s) {
-  if (s.size() != 64) return false;
-  for (char c : s) {
-    if (!((c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'))) return false;
-  }
-  return true;
-}
-
-// A shard's file name as the shard stage writes it: "train-NNNNN.h5" or "val-NNNNN.h5" (a plain
-// name, no directory part). *split gets "train" or "val".
-bool IsShardName(const std::string& name, std::string* split) {
-  for (const char* prefix : {"train-", "val-"}) {
-    const std::size_t p = std::strlen(prefix);
-    if (name.size() <= p + 3 || name.compare(0, p, prefix) != 0) continue;
-    if (name.compare(name.size() - 3, 3, ".h5") != 0) continue;
-    const std::string digits = name.substr(p, name.size() - p - 3);
-    if (digits.empty()) return false;
-    for (char c : digits) {
-      if (c < '0' || c > '9') return false;
-    }
-    split->assign(prefix, p - 1);
-    return true;
-  }
-  return false;
-}
-
-// Anything a reader's glob would take for a shard (the shard stage's own rule when it removes
-// stale shards): train-* or val-* with the extension .h5. Temporary files (*.h5.tmp-<pid>) are not.
-bool LooksLikeShard(const std::string& name) {
-  return (name.rfind("train-", 0) == 0 || name.rfind("val-", 0) == 0) && fs::path(name).extension() == ".h5";
-}
 
 // ---- the layout JSON (docs/format.md) --------------------------------------------------------
 
@@ -197,14 +167,6 @@ std::string ParseClips(const std::string& text, std::vector<ClipInfo>* clips) {
 
 // ---- the checks ------------------------------------------------------------------------------
 
-struct ManifestShard {
-  std::string name;
-  std::string split;
-  std::int64_t rows = -1;
-  std::string sha256;
-  std::int64_t bytes = -1;
-};
-
 // Mismatches between two float arrays of the same size, bit for bit; first index in *first.
 std::size_t CountDifferences(const std::vector<float>& a, const std::vector<float>& b, std::size_t* first) {
   std::size_t n = 0;
@@ -240,7 +202,7 @@ class Verifier {
     if (!ReadManifest()) return std::move(result_);
     CheckFiles();
     CheckStats();
-    for (const ManifestShard& s : shards_) CheckShard(s);
+    for (const pipeline::ShardInfo& s : shards_) CheckShard(s);
     CheckSplitRule();
     return std::move(result_);
   }
@@ -252,7 +214,6 @@ class Verifier {
   // manifest.json: format, version, shard list, stats, layout, totals.
   bool ReadManifest() {
     const std::string path = PathOf("manifest.json");
-    std::string text;
     std::error_code ec;
     if (!fs::exists(path, ec)) {
       std::set<std::string> part_dirs;  // sorted
@@ -271,88 +232,28 @@ class Verifier {
       }
       return false;
     }
-    if (!formats::ReadFileInto(path, &text).ok()) {
-      Problem(path, "cannot be read");
-      return false;
-    }
-    const json m = json::parse(text, nullptr, false);
-    if (m.is_discarded() || !m.is_object()) {
-      Problem(path, "is not a JSON object");
-      return false;
-    }
-    std::string format;
-    std::int64_t version = 0;
-    if (!formats::GetString(m, "format", &format) || format != "mocapforge-dataset") {
-      Problem(path, "format is " + (formats::Field(m, "format") ? formats::Field(m, "format")->dump() : std::string("missing")) +
-                        ", expected \"mocapforge-dataset\"");
-      return false;
-    }
-    if (!formats::GetInt(m, "format_version", &version) || version != pipeline::kShardFormatVersion) {
-      Problem(path, "format_version is " +
-                        (formats::Field(m, "format_version") ? formats::Field(m, "format_version")->dump() : std::string("missing")) +
-                        ", expected " + std::to_string(pipeline::kShardFormatVersion));
-      return false;
-    }
-    const json* layout = formats::Field(m, "layout");
-    std::int64_t x_dim = 0, y_dim = 0;
-    if (layout == nullptr || !formats::GetInt(*layout, "x_dim", &x_dim) || !formats::GetInt(*layout, "y_dim", &y_dim)) {
-      Problem(path, "layout has no integer x_dim and y_dim");
-    } else {
-      manifest_x_dim_ = x_dim;
-      manifest_y_dim_ = y_dim;
-      (void)formats::GetString(*layout, "name", &manifest_layout_name_);
-    }
-    const json* stats = formats::Field(m, "stats");
-    if (stats == nullptr || !formats::GetString(*stats, "name", &stats_name_) || !formats::GetString(*stats, "sha256", &stats_sha_)) {
-      Problem(path, "stats has no name and sha256");
-      stats_name_.clear();
-    }
-    const json* shards = formats::Field(m, "shards");
-    if (shards == nullptr || !shards->is_array()) {
-      Problem(path, "shards is not a list");
-      return false;
-    }
-    std::set<std::string> names;
+    pipeline::Manifest m;
+    std::vector<std::string> problems;
+    const bool usable = pipeline::ReadManifest(path, &m, &problems);
+    for (std::string& p : problems) Problem(path, std::move(p));
+    if (!usable) return false;
+    manifest_x_dim_ = m.x_dim;
+    manifest_y_dim_ = m.y_dim;
+    manifest_layout_name_ = m.layout_name;
+    stats_name_ = m.stats_name;
+    stats_sha_ = m.stats_sha256;
     std::int64_t train_rows = 0, val_rows = 0;
-    for (std::size_t k = 0; k < shards->size(); ++k) {
-      const json& e = (*shards)[k];
-      const std::string where = "shards[" + std::to_string(k) + "]";
-      ManifestShard s;
-      std::string split_of_name;
-      if (!formats::GetString(e, "name", &s.name) || !IsShardName(s.name, &split_of_name)) {
-        Problem(path, where + ": name " + (formats::Field(e, "name") ? formats::Field(e, "name")->dump() : std::string("missing")) +
-                          " is not a shard file name (train-NNNNN.h5 or val-NNNNN.h5)");
-        continue;
-      }
-      if (!names.insert(s.name).second) {
-        Problem(path, where + ": " + s.name + " is listed twice");
-        continue;
-      }
-      if (!formats::GetString(e, "split", &s.split) || s.split != split_of_name) {
-        Problem(path, where + ": split of " + s.name + " is " +
-                          (formats::Field(e, "split") ? formats::Field(e, "split")->dump() : std::string("missing")) + ", expected \"" +
-                          split_of_name + "\"");
-        s.split = split_of_name;
-      }
-      if (!formats::GetInt(e, "rows", &s.rows) || s.rows < 0) Problem(path, where + ": " + s.name + " has no row count");
-      if (!formats::GetString(e, "sha256", &s.sha256) || !IsHex64(s.sha256)) Problem(path, where + ": " + s.name + " has no sha256 (64 lowercase hex digits)");
-      if (!formats::GetInt(e, "bytes", &s.bytes) || s.bytes < 0) Problem(path, where + ": " + s.name + " has no byte size");
+    for (const pipeline::ShardInfo& s : m.shards) {
       if (s.rows > 0) (s.split == "val" ? val_rows : train_rows) += s.rows;
       result_.rows += std::max<std::int64_t>(0, s.rows);
-      shards_.push_back(std::move(s));
     }
-    result_.shards = static_cast<int>(shards->size());
-    if (shards->empty()) Problem(path, "lists no shards");
-    const json* totals = formats::Field(m, "totals");
-    std::int64_t t_train = -1, t_val = -1, t_shards = -1;
-    if (totals == nullptr || !formats::GetInt(*totals, "train_rows", &t_train) || !formats::GetInt(*totals, "val_rows", &t_val) ||
-        !formats::GetInt(*totals, "shards", &t_shards)) {
-      Problem(path, "totals has no integer train_rows, val_rows and shards");
-    } else {
-      if (t_train != train_rows) Problem(path, "totals.train_rows is " + std::to_string(t_train) + ", the train shards hold " + std::to_string(train_rows));
-      if (t_val != val_rows) Problem(path, "totals.val_rows is " + std::to_string(t_val) + ", the val shards hold " + std::to_string(val_rows));
-      if (t_shards != static_cast<std::int64_t>(shards->size())) {
-        Problem(path, "totals.shards is " + std::to_string(t_shards) + ", the list has " + std::to_string(shards->size()));
+    shards_ = std::move(m.shards);
+    result_.shards = static_cast<int>(m.shard_entries);
+    if (m.totals_read) {
+      if (m.train_rows != train_rows) Problem(path, "totals.train_rows is " + std::to_string(m.train_rows) + ", the train shards hold " + std::to_string(train_rows));
+      if (m.val_rows != val_rows) Problem(path, "totals.val_rows is " + std::to_string(m.val_rows) + ", the val shards hold " + std::to_string(val_rows));
+      if (m.total_shards != m.shard_entries) {
+        Problem(path, "totals.shards is " + std::to_string(m.total_shards) + ", the list has " + std::to_string(m.shard_entries));
       }
     }
     return true;
@@ -361,7 +262,7 @@ class Verifier {
   // Each listed shard exists with its size and sha256; no unlisted shard; report.json parses.
   void CheckFiles() {
     std::set<std::string> listed;
-    for (const ManifestShard& s : shards_) {
+    for (const pipeline::ShardInfo& s : shards_) {
       listed.insert(s.name);
       const std::string path = PathOf(s.name);
       std::error_code ec;
@@ -386,7 +287,7 @@ class Verifier {
     std::set<std::string> unlisted;
     for (const fs::directory_entry& e : fs::directory_iterator(dir_, ec)) {
       const std::string name = e.path().filename().string();
-      if (LooksLikeShard(name) && !listed.count(name)) unlisted.insert(name);
+      if (pipeline::LooksLikeShard(name) && !listed.count(name)) unlisted.insert(name);
     }
     for (const std::string& name : unlisted) {
       Problem(PathOf(name), "is not listed in the manifest (a shard of another build?)");
@@ -424,7 +325,7 @@ class Verifier {
     have_stats_ = true;
   }
 
-  void CheckShard(const ManifestShard& entry) {
+  void CheckShard(const pipeline::ShardInfo& entry) {
     const std::string path = PathOf(entry.name);
     std::error_code ec;
     if (!fs::is_regular_file(path, ec)) return;  // reported by CheckFiles
@@ -704,7 +605,7 @@ class Verifier {
 
   std::string dir_;
   VerifyResult result_;
-  std::vector<ManifestShard> shards_;
+  std::vector<pipeline::ShardInfo> shards_;
   std::int64_t manifest_x_dim_ = -1, manifest_y_dim_ = -1;
   std::string manifest_layout_name_;
   std::string stats_name_, stats_sha_, stats_path_;

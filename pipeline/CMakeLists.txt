@@ -9,6 +9,8 @@ add_library(mocapforge_pipeline STATIC
   stages.cc
   terrain_stage.cc
   features_stage.cc
+  dataset_files.cc
+  dataset_split.cc
   shard_stage.cc
 )
 target_link_libraries(mocapforge_pipeline

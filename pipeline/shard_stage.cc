@@ -22,6 +22,8 @@
 #include "formats/h5_file.h"
 #include "formats/sha256.h"
 #include "pipeline/clip_store.h"
+#include "pipeline/dataset_files.h"
+#include "pipeline/dataset_split.h"
 #include "pipeline/inputs.h"
 #include "pipeline/progress.h"
 #include "pipeline/report.h"
@@ -169,179 +171,6 @@ Status WriteShard(const ShardContext& ctx, const std::string& path, const Buffer
   return w->Commit();
 }
 
-Status WriteSide(formats::H5Writer* w, const std::string& g, const features::ColumnStats& cs,
-                 const features::Normalisation& nm) {
-  const std::uint64_t d[] = {static_cast<std::uint64_t>(cs.dims())};
-  const std::uint64_t one[] = {1};
-  const double count[] = {static_cast<double>(cs.count)};
-  std::vector<std::int32_t> zero(nm.zero_std_columns.begin(), nm.zero_std_columns.end());
-  const std::uint64_t dz[] = {zero.size()};
-  for (Status s : {w->WriteFloat64(g + "/count", count, one), w->WriteFloat64(g + "/mean", cs.mean, d),
-                   w->WriteFloat64(g + "/m2", cs.m2, d), w->WriteFloat32(g + "/std", nm.std, d),
-                   w->WriteFloat32(g + "/mean_used", nm.mean, d), w->WriteInt32(g + "/zero_std_columns", zero, dz)}) {
-    if (!s.ok()) return s;
-  }
-  return Status::Ok();
-}
-
-// /candidates/<side>/count [C], mean and m2 [C, D]: one accumulator per candidate group.
-Status WriteCandidates(formats::H5Writer* w, const std::string& g, const std::vector<features::ColumnStats>& list,
-                       int dims) {
-  std::vector<double> count, mean, m2;
-  for (const features::ColumnStats& cs : list) {
-    count.push_back(static_cast<double>(cs.count));
-    mean.insert(mean.end(), cs.mean.begin(), cs.mean.end());
-    m2.insert(m2.end(), cs.m2.begin(), cs.m2.end());
-  }
-  const std::uint64_t d1[] = {list.size()};
-  const std::uint64_t d2[] = {list.size(), static_cast<std::uint64_t>(dims)};
-  for (Status s : {w->WriteFloat64(g + "/count", count, d1), w->WriteFloat64(g + "/mean", mean, d2),
-                   w->WriteFloat64(g + "/m2", m2, d2)}) {
-    if (!s.ok()) return s;
-  }
-  return Status::Ok();
-}
-
-Status ReadCandidates(const formats::H5Reader& r, const std::string& path, const std::string& g, std::size_t n,
-                      int dims, std::vector<features::ColumnStats>* list) {
-  std::vector<double> count, mean, m2;
-  std::vector<std::uint64_t> d;
-  for (Status s : {r.ReadFloat64(g + "/count", &count, &d), r.ReadFloat64(g + "/mean", &mean, &d),
-                   r.ReadFloat64(g + "/m2", &m2, &d)}) {
-    if (!s.ok()) return s;
-  }
-  const std::size_t width = static_cast<std::size_t>(dims);
-  if (count.size() != n || mean.size() != n * width || m2.size() != n * width) {
-    return Status::Error(ErrorKind::kBadInput, path + ": " + g + " does not hold one accumulator per candidate");
-  }
-  list->assign(n, features::ColumnStats(dims));
-  for (std::size_t k = 0; k < n; ++k) {
-    (*list)[k].count = static_cast<std::uint64_t>(count[k]);
-    std::copy_n(mean.begin() + static_cast<std::ptrdiff_t>(k * width), width, (*list)[k].mean.begin());
-    std::copy_n(m2.begin() + static_cast<std::ptrdiff_t>(k * width), width, (*list)[k].m2.begin());
-  }
-  return Status::Ok();
-}
-
-}  // namespace
-
-Status WriteStatsFile(const std::string& path, const StatsFile& st) {
-  std::unique_ptr<formats::H5Writer> w;
-  if (Status s = formats::H5Writer::Create(path, &w); !s.ok()) return s;
-  if (Status s = WriteSide(w.get(), "/X", st.x, st.norm_x); !s.ok()) return s;
-  if (Status s = WriteSide(w.get(), "/Y", st.y, st.norm_y); !s.ok()) return s;
-  for (Status s : {w->SetAttribute("/", "format", std::string("mocapforge-stats")),
-                   w->SetAttribute("/", "kind", st.kind), w->SetAttribute("/", "layout", st.layout_json),
-                   w->SetAttribute("/", "config", st.config_toml), w->SetAttribute("/", "parts", st.parts),
-                   w->SetAttribute("/", "val_groups", st.val_groups)}) {
-    if (!s.ok()) return s;
-  }
-  if (st.kind == "partial") {
-    if (st.candidate_x.size() != st.candidates.size() || st.candidate_y.size() != st.candidates.size()) {
-      return Status::Error(ErrorKind::kInternal, path + ": one accumulator per candidate expected");
-    }
-    for (Status s : {WriteCandidates(w.get(), "/candidates/X", st.candidate_x, st.x.dims()),
-                     WriteCandidates(w.get(), "/candidates/Y", st.candidate_y, st.y.dims()),
-                     w->SetAttribute("/", "partition", std::span<const std::int32_t>(st.partition)),
-                     w->SetAttribute("/", "groups", st.groups), w->SetAttribute("/", "candidates", st.candidates)}) {
-      if (!s.ok()) return s;
-    }
-  }
-  return w->Commit();
-}
-
-Status ReadStatsFile(const std::string& path, StatsFile* st) {
-  *st = StatsFile();
-  std::unique_ptr<formats::H5Reader> r;
-  if (Status s = formats::H5Reader::Open(path, &r); !s.ok()) return s;
-  std::string format;
-  if (!r->GetAttribute("/", "format", &format).ok() || format != "mocapforge-stats") {
-    return Status::Error(ErrorKind::kBadInput, path + ": not a mocapforge statistics file");
-  }
-  auto side = [&](const std::string& g, features::ColumnStats* cs, features::Normalisation* nm) -> Status {
-    std::vector<double> count;
-    std::vector<std::int32_t> zero;
-    std::vector<std::uint64_t> d;
-    for (Status s : {r->ReadFloat64(g + "/count", &count, &d), r->ReadFloat64(g + "/mean", &cs->mean, &d),
-                     r->ReadFloat64(g + "/m2", &cs->m2, &d), r->ReadFloat32(g + "/std", &nm->std, &d),
-                     r->ReadFloat32(g + "/mean_used", &nm->mean, &d), r->ReadInt32(g + "/zero_std_columns", &zero, &d)}) {
-      if (!s.ok()) return s;
-    }
-    if (count.size() != 1 || cs->m2.size() != cs->mean.size() || nm->std.size() != cs->mean.size()) {
-      return Status::Error(ErrorKind::kBadInput, path + ": " + g + " statistics have inconsistent sizes");
-    }
-    cs->count = static_cast<std::uint64_t>(count[0]);
-    nm->zero_std_columns.assign(zero.begin(), zero.end());
-    return Status::Ok();
-  };
-  if (Status s = side("/X", &st->x, &st->norm_x); !s.ok()) return s;
-  if (Status s = side("/Y", &st->y, &st->norm_y); !s.ok()) return s;
-  for (Status s : {r->GetAttribute("/", "kind", &st->kind), r->GetAttribute("/", "layout", &st->layout_json),
-                   r->GetAttribute("/", "config", &st->config_toml), r->GetAttribute("/", "parts", &st->parts)}) {
-    if (!s.ok()) return s;
-  }
-  (void)r->GetAttribute("/", "val_groups", &st->val_groups);  // absent in files of shards-1
-  if (st->kind == "partial") {
-    for (Status s : {r->GetAttribute("/", "partition", &st->partition), r->GetAttribute("/", "groups", &st->groups),
-                     r->GetAttribute("/", "candidates", &st->candidates)}) {
-      if (!s.ok()) {
-        return Status::Error(ErrorKind::kBadInput, path + ": partial statistics without the partition, groups and "
-                                                          "candidates of this version: rerun the partition's build");
-      }
-    }
-    for (Status s : {ReadCandidates(*r, path, "/candidates/X", st->candidates.size(), st->x.dims(), &st->candidate_x),
-                     ReadCandidates(*r, path, "/candidates/Y", st->candidates.size(), st->y.dims(), &st->candidate_y)}) {
-      if (!s.ok()) return s;
-    }
-  }
-  return Status::Ok();
-}
-
-std::string OriginalId(const std::string& id) {
-  const std::string suffix = MirrorId("");
-  if (id.size() > suffix.size() && id.compare(id.size() - suffix.size(), suffix.size(), suffix) == 0) {
-    return id.substr(0, id.size() - suffix.size());
-  }
-  return id;
-}
-
-std::size_t ValidationGroupCount(std::size_t groups, double val_fraction) {
-  std::size_t n_val = static_cast<std::size_t>(std::llround(val_fraction * static_cast<double>(groups)));
-  if (val_fraction > 0.0 && groups >= 2) n_val = std::max<std::size_t>(n_val, 1);
-  return std::min(n_val, groups > 0 ? groups - 1 : 0);  // keep a training group
-}
-
-std::string SplitKey(const std::string& original_id, std::uint64_t seed) {
-  return formats::Sha256Hex(std::to_string(seed) + ":" + original_id);
-}
-
-namespace {
-
-// The distinct originals of `ids`, ordered by SplitKey.
-std::vector<std::string> GroupsByKey(const std::vector<std::string>& ids, std::uint64_t seed) {
-  std::set<std::string> originals;
-  for (const std::string& id : ids) originals.insert(OriginalId(id));
-  std::vector<std::pair<std::string, std::string>> keyed;  // (key, original)
-  for (const std::string& o : originals) keyed.push_back({SplitKey(o, seed), o});
-  std::sort(keyed.begin(), keyed.end());
-  std::vector<std::string> groups;
-  for (auto& [key, original] : keyed) groups.push_back(std::move(original));
-  return groups;
-}
-
-}  // namespace
-
-std::vector<bool> SplitClips(const std::vector<std::string>& ids, double val_fraction, std::uint64_t seed) {
-  const std::vector<std::string> groups = GroupsByKey(ids, seed);
-  const std::set<std::string> val(groups.begin(),
-                                  groups.begin() + static_cast<std::ptrdiff_t>(ValidationGroupCount(groups.size(), val_fraction)));
-  std::vector<bool> is_val;
-  for (const std::string& id : ids) is_val.push_back(val.count(OriginalId(id)) > 0);
-  return is_val;
-}
-
-namespace {
-
 std::vector<features::Block> BlocksOf(const nlohmann::json& layout, const char* side) {
   std::vector<features::Block> blocks;
   if (!layout.is_object() || !layout.contains(side)) return blocks;
@@ -369,41 +198,6 @@ std::vector<std::string> AllClipIds(const formats::Config& config) {
 }
 
 // ---- leftovers of killed runs ------------------------------------------------------------------
-
-// The pid of a temporary file "<base>.tmp-<pid>" (formats::TemporaryPathFor), or -1.
-long TemporaryFilePid(const std::string& name, std::string* base) {
-  const std::size_t at = name.rfind(".tmp-");
-  if (at == std::string::npos || at == 0) return -1;
-  const std::string digits = name.substr(at + 5);
-  if (digits.empty() || digits.size() > 9) return -1;
-  for (char c : digits) {
-    if (c < '0' || c > '9') return -1;
-  }
-  *base = name.substr(0, at);
-  return std::stol(digits);
-}
-
-// Whether process `pid` may still be writing its temporary file: this process, or one that is
-// alive on this machine (signal 0 reaches it, or it exists under another user).
-bool MayStillBeWriting(long pid) {
-  if (pid == static_cast<long>(::getpid())) return true;
-  return ::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM;
-}
-
-// Removes the "<base>.tmp-<pid>" files of `dir` whose base `ours` accepts and whose process is
-// gone. Returns how many.
-int RemoveTemporaryFiles(const std::string& dir, const std::function<bool(const std::string&)>& ours) {
-  std::vector<fs::path> leftovers;
-  std::error_code ec;
-  for (const fs::directory_entry& e : fs::directory_iterator(dir, ec)) {
-    std::string base;
-    const long pid = TemporaryFilePid(e.path().filename().string(), &base);
-    if (pid > 0 && ours(base) && !MayStillBeWriting(pid)) leftovers.push_back(e.path());
-  }
-  int removed = 0;
-  for (const fs::path& p : leftovers) removed += fs::remove(p, ec) ? 1 : 0;
-  return removed;
-}
 
 // Leftovers of killed runs of this build: every temporary file of the output directory, and in
 // the work directory those of this run's clips and report, and of the terrain stage's shared
@@ -439,11 +233,6 @@ int RemoveLeftovers(const formats::Config& config, const RunOptions& options, co
          });
 }
 
-// Anything a reader's glob would take for a shard: train-* or val-* with the extension .h5.
-bool LooksLikeShard(const std::string& name) {
-  return (name.rfind("train-", 0) == 0 || name.rfind("val-", 0) == 0) && fs::path(name).extension() == ".h5";
-}
-
 std::string FeaturesHashOf(const std::string& path) {
   std::unique_ptr<formats::H5Reader> r;
   std::string hash;
@@ -462,12 +251,6 @@ struct Selected {
   nlohmann::json layout;  // parsed layout_json
   std::string config_toml;
 };
-
-std::string ShardName(bool val, int index) {
-  char name[64];
-  std::snprintf(name, sizeof name, "%s-%05d.h5", val ? "val" : "train", index);
-  return name;
-}
 
 // Removes the shard-like files of `dir` that are not in `keep` (shards of an earlier, bigger
 // build, or of another one). Returns how many.
@@ -501,26 +284,25 @@ bool IsReport(const std::string& path) {
 }
 
 // The manifest, written last (atomically): the dataset is complete once it exists.
-Status WriteManifest(const std::string& dir, const Selected& sel, const std::string& stats_name,
-                     const std::string& stats_sha, const ShardResult& result) {
-  nlohmann::json shards = nlohmann::json::array();
-  for (const ShardInfo& s : result.shards) {
-    shards.push_back({{"name", s.name}, {"split", s.split}, {"rows", s.rows}, {"sha256", s.sha256}, {"bytes", s.bytes}});
-  }
-  const nlohmann::json manifest = {
-      {"format", "mocapforge-dataset"},
-      {"format_version", kShardFormatVersion},
-      {"version", MOCAPFORGE_VERSION},
-      {"config_sha256", formats::Sha256Hex(sel.config_toml)},
-      {"inputs_sha256", sel.inputs_sha256},
-      {"layout", {{"name", sel.layout.value("name", "")}, {"x_dim", sel.layout.value("x_dim", 0)},
-                  {"y_dim", sel.layout.value("y_dim", 0)}}},
-      {"stats", {{"name", stats_name}, {"sha256", stats_sha}}},
-      {"shards", shards},
-      {"totals", {{"train_rows", result.train_rows}, {"val_rows", result.val_rows},
-                  {"train_clips", result.train_clips}, {"val_clips", result.val_clips},
-                  {"shards", result.shards.size()}, {"bytes", result.bytes}}}};
-  return formats::WriteFileAtomic(dir + "/manifest.json", manifest.dump(2) + "\n");
+Status WriteDatasetManifest(const std::string& dir, const Selected& sel, const std::string& stats_name,
+                            const std::string& stats_sha, const ShardResult& result) {
+  Manifest m;
+  m.version = MOCAPFORGE_VERSION;
+  m.config_sha256 = formats::Sha256Hex(sel.config_toml);
+  m.inputs_sha256 = sel.inputs_sha256;
+  m.layout_name = sel.layout.value("name", "");
+  m.x_dim = sel.layout.value("x_dim", 0);
+  m.y_dim = sel.layout.value("y_dim", 0);
+  m.stats_name = stats_name;
+  m.stats_sha256 = stats_sha;
+  m.shards = result.shards;
+  m.train_rows = result.train_rows;
+  m.val_rows = result.val_rows;
+  m.train_clips = result.train_clips;
+  m.val_clips = result.val_clips;
+  m.total_shards = static_cast<std::int64_t>(result.shards.size());
+  m.bytes = static_cast<std::int64_t>(result.bytes);
+  return WriteManifest(dir + "/manifest.json", m);
 }
 
 // Writes the shards of `sel` normalised with `nx`/`ny` into `dir` (whose manifest the caller
@@ -559,8 +341,8 @@ Status WriteDataset(const formats::Config& config, const RunOptions& options, co
       if (Status s = WriteShard(ctx, path, buffer); !s.ok()) return s;
       ShardInfo info{name, val ? "val" : "train", buffer.rows(), "", 0};
       if (Status s = formats::Sha256File(path, &info.sha256); !s.ok()) return s;
-      info.bytes = fs::file_size(path);
-      result->bytes += info.bytes;
+      info.bytes = static_cast<std::int64_t>(fs::file_size(path));
+      result->bytes += static_cast<std::uint64_t>(info.bytes);
       (val ? result->val_rows : result->train_rows) += info.rows;
       written_names.insert(name);
       result->shards.push_back(info);
@@ -607,7 +389,7 @@ Status WriteDataset(const formats::Config& config, const RunOptions& options, co
   // Before the manifest: a directory with a manifest holds no shard the manifest does not list.
   result->stale_removed = RemoveStaleShards(dir, written_names);
   if (Status s = WriteDatasetReport(WorkReportPath(config, options), dir); !s.ok()) return s;
-  return WriteManifest(dir, sel, stats_name, stats_sha, *result);
+  return WriteDatasetManifest(dir, sel, stats_name, stats_sha, *result);
 }
 
 enum class Existing {
@@ -620,38 +402,24 @@ enum class Existing {
 // result->shards and the totals from its manifest. Shards are checked by size, the (small) stats
 // file by sha256, the report (which holds timings, so has no checksum) by parsing it.
 Existing CheckExisting(const std::string& dir, const std::string& inputs_sha256, ShardResult* result) {
-  std::string text;
-  if (!formats::ReadFileInto(dir + "/manifest.json", &text).ok()) return Existing::kNone;
-  const nlohmann::json m = nlohmann::json::parse(text, nullptr, false);
-  if (!m.is_object() || m.value("inputs_sha256", "") != inputs_sha256 || !m.contains("shards") ||
-      !m["shards"].is_array() || !m.contains("totals")) {
-    return Existing::kNone;
-  }
-  std::vector<ShardInfo> shards;
+  Manifest m;
+  if (!ReadManifest(dir + "/manifest.json", &m).ok() || m.inputs_sha256 != inputs_sha256) return Existing::kNone;
   std::set<std::string> listed;
-  for (const nlohmann::json& s : m["shards"]) {
+  for (const ShardInfo& s : m.shards) {
     std::error_code ec;
-    const std::string name = s.value("name", "");
-    const std::string p = dir + "/" + name;
-    if (name.empty() || !fs::exists(p, ec) || fs::file_size(p, ec) != s.value("bytes", std::uint64_t{0})) {
-      return Existing::kNone;
-    }
-    listed.insert(name);
-    shards.push_back({name, s.value("split", ""), s.value("rows", std::int64_t{0}), s.value("sha256", ""),
-                      s.value("bytes", std::uint64_t{0})});
+    const std::string p = dir + "/" + s.name;
+    if (!fs::exists(p, ec) || fs::file_size(p, ec) != static_cast<std::uintmax_t>(s.bytes)) return Existing::kNone;
+    listed.insert(s.name);
   }
-  result->shards = shards;
+  result->shards = m.shards;
   result->train_rows = result->val_rows = 0;
   result->bytes = 0;
-  for (const ShardInfo& s : shards) {
+  for (const ShardInfo& s : m.shards) {
     (s.split == "val" ? result->val_rows : result->train_rows) += s.rows;
-    result->bytes += s.bytes;
+    result->bytes += static_cast<std::uint64_t>(s.bytes);
   }
-  bool complete = true;
-  const nlohmann::json stats = m.value("stats", nlohmann::json::object());
   std::string sha;
-  complete = complete && formats::Sha256File(dir + "/" + stats.value("name", "stats.h5"), &sha).ok() &&
-             sha == stats.value("sha256", "");
+  bool complete = formats::Sha256File(dir + "/" + m.stats_name, &sha).ok() && sha == m.stats_sha256;
   complete = complete && IsReport(dir + "/report.json");
   std::error_code ec;
   for (const fs::directory_entry& e : fs::directory_iterator(dir, ec)) {
@@ -922,7 +690,7 @@ Status RunShards(const formats::Config& config, const RunOptions& options,
     for (const ShardInfo& s : result->shards) listed.insert(s.name);
     result->stale_removed = RemoveStaleShards(dir, listed);
     if (Status s = WriteDatasetReport(WorkReportPath(config, options), dir); !s.ok()) return s;
-    if (Status s = WriteManifest(dir, sel, stats_name, stats_sha, *result); !s.ok()) return s;
+    if (Status s = WriteDatasetManifest(dir, sel, stats_name, stats_sha, *result); !s.ok()) return s;
     result->up_to_date = true;
     result->repaired = true;
     result->seconds = SecondsSince(start);

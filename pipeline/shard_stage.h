@@ -16,20 +16,12 @@
 #include "features/norm_stats.h"
 #include "formats/config.h"
 #include "formats/status.h"
+#include "pipeline/dataset_files.h"
+#include "pipeline/dataset_split.h"
 #include "pipeline/features_stage.h"
 #include "pipeline/ingest.h"
 
 namespace mocapforge::pipeline {
-
-inline constexpr int kShardFormatVersion = 1;
-
-struct ShardInfo {
-  std::string name;    // "train-00000.h5"
-  std::string split;   // "train" or "val"
-  std::int64_t rows = 0;
-  std::string sha256;
-  std::uint64_t bytes = 0;
-};
 
 struct ShardResult {
   std::string dir;             // where the shards went (output.dir or its part-I-of-N)
@@ -54,55 +46,11 @@ struct ShardResult {
   std::vector<std::pair<std::string, std::string>> skipped;  // (clip id, reason)
 };
 
-// Validation groups among `groups` groups: round(val_fraction * groups), at least one when
-// val_fraction > 0 and there are two groups or more, never all of them. Non-decreasing in groups.
-std::size_t ValidationGroupCount(std::size_t groups, double val_fraction);
-
-// The key that orders groups for the split: sha256 hex of "<seed>:<original id>".
-std::string SplitKey(const std::string& original_id, std::uint64_t seed);
-
-// The split of each clip: true for validation. Clips are grouped by original (a mirror with its
-// original); groups are ordered by SplitKey and the first ValidationGroupCount go to validation.
-// The shard stage passes the clips that have rows (docs/format.md, the split rule), so a clip
-// skipped by an earlier stage takes no validation slot.
-std::vector<bool> SplitClips(const std::vector<std::string>& ids, double val_fraction, std::uint64_t seed);
-
-// The original's id of a clip id (strips the mirror suffix).
-std::string OriginalId(const std::string& id);
-
 // Single build: stats.h5 and the shards in output.dir. With options.partitioned(): the
 // partition's partial statistics in output.dir/part-I-of-N/stats.h5 and, once merge-stats has
 // written output.dir/stats.h5 from them, the partition's shards normalised with it.
 Status RunShards(const formats::Config& config, const RunOptions& options,
                  const std::vector<FeaturedClip>& featured, ShardResult* result);
-
-// stats.h5: per side (X, Y) count, mean, m2 (float64), the std and mean as used (float32) and
-// the zero-std columns; attributes kind ("single", "partial" or "merged"), layout JSON, config
-// TOML and, for merged statistics, the sha256 of every partial file merged.
-//
-// Partitions and the split: the split is decided over the groups that have rows in the whole
-// build, which a partition does not know before merge-stats. A partition's first K groups with
-// rows in SplitKey order (K = ValidationGroupCount of all the config's groups, the most there
-// can be) are "candidates": their statistics are kept per group (/candidates/X/..., attribute
-// candidates), and /X, /Y hold the rest (groups that are training in any case). merge-stats
-// decides the split over every partition's `groups`, adds the candidates that are training, and
-// records the validation groups (val_groups) that the partitions' second runs then use.
-struct StatsFile {
-  std::string kind;
-  std::string layout_json;
-  std::string config_toml;
-  std::vector<std::string> parts;
-  features::ColumnStats x, y;
-  features::Normalisation norm_x, norm_y;
-  std::vector<std::string> val_groups;  // single, merged: originals of the validation groups, by key
-  // partial only:
-  std::vector<std::int32_t> partition;  // {I, N}
-  std::vector<std::string> groups;      // originals with rows in this partition, by key
-  std::vector<std::string> candidates;  // the first K of `groups`; not in x, y
-  std::vector<features::ColumnStats> candidate_x, candidate_y;  // per candidate
-};
-Status WriteStatsFile(const std::string& path, const StatsFile& stats);
-Status ReadStatsFile(const std::string& path, StatsFile* stats);
 
 struct MergeResult {
   int parts = 0;
