@@ -8,6 +8,10 @@ add_library(mocapforge_inspect STATIC
   dataset_stats.cc
   html_report.cc
   render.cc
+  render_svg.cc
+  render_top_down.cc
+  render_side_view.cc
+  render_load.cc
 )
 target_link_libraries(mocapforge_inspect
   PUBLIC mocapforge_pipeline nlohmann_json::nlohmann_json

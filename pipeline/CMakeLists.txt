@@ -12,6 +12,7 @@ add_library(mocapforge_pipeline STATIC
   dataset_files.cc
   dataset_split.cc
   shard_stage.cc
+  merge_stats.cc
 )
 target_link_libraries(mocapforge_pipeline
   PUBLIC mocapforge_terrain nlohmann_json::nlohmann_json

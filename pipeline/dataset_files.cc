@@ -217,6 +217,44 @@ std::string ManifestText(const Manifest& m) {
 
 Status WriteManifest(const std::string& path, const Manifest& m) { return formats::WriteFileAtomic(path, ManifestText(m)); }
 
+// ---- the layout JSON ---------------------------------------------------------------------------
+
+std::vector<features::Block> LayoutBlocks(const json& layout, const char* side) {
+  std::vector<features::Block> blocks;
+  const json* list = formats::Field(layout, side);
+  if (list == nullptr || !list->is_array()) return blocks;
+  for (const json& b : *list) {
+    features::Block block;
+    std::int64_t start = 0, stop = 0;
+    std::string norm;
+    (void)formats::GetString(b, "name", &block.name);
+    (void)formats::GetInt(b, "start", &start);
+    (void)formats::GetInt(b, "stop", &stop);
+    block.start = static_cast<int>(start);
+    block.stop = static_cast<int>(stop);
+    if (const json* shape = formats::Field(b, "shape"); shape != nullptr && shape->is_array()) {
+      for (const json& d : *shape) {
+        if (d.is_number_integer()) block.shape.push_back(d.get<int>());
+      }
+    }
+    (void)formats::GetString(b, "norm", &norm);
+    block.norm = norm == "joint" ? features::NormClass::kJoint : features::NormClass::kOther;
+    if (const json* groups = formats::Field(b, "channel_groups"); groups != nullptr && groups->is_array()) {
+      for (const json& g : *groups) {
+        std::vector<int> group;
+        if (g.is_array()) {
+          for (const json& c : g) {
+            if (c.is_number_integer()) group.push_back(c.get<int>());
+          }
+        }
+        block.channel_groups.push_back(std::move(group));
+      }
+    }
+    blocks.push_back(std::move(block));
+  }
+  return blocks;
+}
+
 // ---- stats.h5 ---------------------------------------------------------------------------------
 
 namespace {

@@ -11,6 +11,9 @@
 #include <string_view>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
+#include "features/layout.h"
 #include "features/norm_stats.h"
 #include "formats/status.h"
 
@@ -73,6 +76,12 @@ Status ReadManifest(const std::string& path, Manifest* m);
 // The manifest's bytes (JSON, 2-space indent, keys sorted, a final newline), written atomically.
 std::string ManifestText(const Manifest& m);
 Status WriteManifest(const std::string& path, const Manifest& m);
+
+// ---- the layout JSON ---------------------------------------------------------------------------
+
+// The blocks of one side ("x" or "y") of a layout JSON (docs/format.md), as the normalisation
+// needs them. A missing or mistyped field leaves that member at its default; never throws.
+std::vector<features::Block> LayoutBlocks(const nlohmann::json& layout, const char* side);
 
 // ---- stats.h5 ---------------------------------------------------------------------------------
 

@@ -171,22 +171,6 @@ Status WriteShard(const ShardContext& ctx, const std::string& path, const Buffer
   return w->Commit();
 }
 
-std::vector<features::Block> BlocksOf(const nlohmann::json& layout, const char* side) {
-  std::vector<features::Block> blocks;
-  if (!layout.is_object() || !layout.contains(side)) return blocks;
-  for (const nlohmann::json& b : layout[side]) {
-    features::Block block;
-    block.name = b["name"].get<std::string>();
-    block.start = b["start"].get<int>();
-    block.stop = b["stop"].get<int>();
-    block.shape = b["shape"].get<std::vector<int>>();
-    block.norm = b["norm"].get<std::string>() == "joint" ? features::NormClass::kJoint : features::NormClass::kOther;
-    block.channel_groups = b["channel_groups"].get<std::vector<std::vector<int>>>();
-    blocks.push_back(std::move(block));
-  }
-  return blocks;
-}
-
 // Every clip id the inputs give (originals and mirrors), whichever stage skips them later.
 std::vector<std::string> AllClipIds(const formats::Config& config) {
   std::vector<std::string> unmatched, ids;
@@ -490,198 +474,201 @@ Status WritePartialIfChanged(const std::string& path, const StatsFile& st) {
   return WriteStatsFile(path, st);
 }
 
-}  // namespace
+// ---- the steps of RunShards --------------------------------------------------------------------
 
-Status RunShards(const formats::Config& config, const RunOptions& options,
-                 const std::vector<FeaturedClip>& featured, ShardResult* result) {
-  const auto start = std::chrono::steady_clock::now();
-  *result = ShardResult{};
-  if (options.threads > 0) omp_set_num_threads(options.threads);
-  const std::string work = config.output.work;
-  const std::string dir =
-      options.partitioned() ? config.output.dir + "/" + PartitionName(options) : config.output.dir;
-  result->dir = dir;
-  std::error_code ec;
-  result->temporary_removed = RemoveLeftovers(config, options, dir);
+// What RunShards decides before it writes: the split's groups, the statistics and the
+// normalisation the shards use.
+struct ShardPlan {
+  std::string dir;                   // output.dir or its part-I-of-N
+  std::vector<std::string> ids;      // of sel.clips
+  std::vector<std::string> groups;   // their originals, by SplitKey
+  std::vector<ClipReport> report;    // the clips this stage skips
+  StatsFile stats;
+  features::Normalisation nx, ny;
+  std::string stats_name = "stats.h5", stats_sha, inputs_extra;
+};
 
-  // The first clip's layout is the dataset's; clips of another skeleton are skipped.
-  Selected sel;
-  std::vector<ClipReport> report;
+// The first clip's layout is the dataset's; clips of another skeleton are skipped.
+Status SelectClips(const std::vector<FeaturedClip>& featured, const RunOptions& options, Selected* sel,
+                   ShardPlan* plan, ShardResult* result) {
   for (const FeaturedClip& c : featured) {
     if (!c.ok) continue;
-    if (!sel.clips.empty() && c.layout_json != sel.clips.front()->layout_json) {
-      const FeaturedClip& first = *sel.clips.front();
+    if (!sel->clips.empty() && c.layout_json != sel->clips.front()->layout_json) {
+      const FeaturedClip& first = *sel->clips.front();
       result->skipped.push_back({c.id, c.source + ": its rows have another layout than the dataset's (" +
                                            std::to_string(c.x_dim) + " + " + std::to_string(c.y_dim) +
                                            " columns vs " + std::to_string(first.x_dim) + " + " +
                                            std::to_string(first.y_dim) + ", set by " + first.id +
                                            "): one dataset needs one skeleton"});
-      report.push_back({c.id, c.source, false, result->skipped.back().second, nlohmann::json::object()});
+      plan->report.push_back({c.id, c.source, false, result->skipped.back().second, nlohmann::json::object()});
       if (!options.quiet) {
         std::fprintf(stderr, "mocapforge: skipped %s: %s\n", c.id.c_str(), result->skipped.back().second.c_str());
       }
       if (options.strict) return Status::Error(ErrorKind::kBadInput, result->skipped.back().second);
       continue;
     }
-    sel.clips.push_back(&c);
+    sel->clips.push_back(&c);
   }
-  if (sel.clips.empty()) {
-    if (options.partitioned()) {  // a partition the hash gave no clip with rows: nothing to shard
-      result->empty_partition = true;
-      if (Status s = WriteEmptyPartial(config, options, dir); !s.ok()) return s;
-      result->seconds = SecondsSince(start);
-      return Status::Ok();
-    }
-    return Status::Error(ErrorKind::kBadInput, "no clip has rows: nothing to shard");
-  }
-  sel.config_toml = formats::ToToml(config);
-  sel.layout_json = sel.clips.front()->layout_json;
-  sel.layout = nlohmann::json::parse(sel.layout_json, nullptr, false);
-  if (!sel.layout.is_object()) return Status::Error(ErrorKind::kInternal, "the features' layout JSON does not parse");
-  const int x_dim = sel.layout.value("x_dim", 0), y_dim = sel.layout.value("y_dim", 0);
-  std::vector<std::string> ids;
-  for (const FeaturedClip* c : sel.clips) ids.push_back(c->id);
-  const std::vector<std::string> groups = GroupsByKey(ids, config.output.seed);
-  result->groups = static_cast<int>(groups.size());
-  fs::create_directories(dir, ec);
-  if (ec) return Status::Error(ErrorKind::kIo, dir + ": cannot create the output directory: " + ec.message());
+  return Status::Ok();
+}
 
-  // The split, and for a partition its partial statistics (and the merged ones, once they exist).
-  StatsFile stats;
-  stats.config_toml = sel.config_toml;
-  stats.layout_json = sel.layout_json;
-  stats.x = features::ColumnStats(x_dim);
-  stats.y = features::ColumnStats(y_dim);
-  features::Normalisation nx, ny;
-  std::string stats_name = "stats.h5", stats_sha, inputs_extra;
-  if (!options.partitioned()) {
-    // Decided over the clips that have rows: a skipped clip takes no validation slot.
-    sel.is_val = SplitClips(ids, config.output.val_fraction, config.output.seed);
-    stats.val_groups.assign(groups.begin(), groups.begin() + static_cast<std::ptrdiff_t>(ValidationGroupCount(
-                                                                 groups.size(), config.output.val_fraction)));
-  } else {
-    // Map: partial statistics. Groups that may be validation groups keep their own accumulators.
-    const std::size_t k_max = ValidationGroupCount(GroupsByKey(AllClipIds(config), config.output.seed).size(),
-                                                   config.output.val_fraction);
-    stats.kind = "partial";
-    stats.partition = {options.partition_index, options.partition_count};
-    stats.groups = groups;
-    stats.candidates.assign(groups.begin(), groups.begin() + static_cast<std::ptrdiff_t>(std::min(k_max, groups.size())));
-    std::map<std::string, int> slot;  // original -> accumulator: 0 = definite training, 1 + candidate
-    for (std::size_t g = 0; g < stats.candidates.size(); ++g) slot[stats.candidates[g]] = static_cast<int>(g) + 1;
-    std::vector<features::ColumnStats> ax(stats.candidates.size() + 1, features::ColumnStats(x_dim));
-    std::vector<features::ColumnStats> ay(stats.candidates.size() + 1, features::ColumnStats(y_dim));
-    if (Status s = AccumulateStats(config, options, sel, [&](std::size_t k) {
-          const auto it = slot.find(OriginalId(sel.clips[k]->id));
-          return it == slot.end() ? 0 : it->second;
-        }, &ax, &ay); !s.ok()) {
-      return s;
-    }
-    stats.x = ax[0];
-    stats.y = ay[0];
-    stats.candidate_x.assign(ax.begin() + 1, ax.end());
-    stats.candidate_y.assign(ay.begin() + 1, ay.end());
-    stats.norm_x = features::MakeNormalisation(stats.x, BlocksOf(sel.layout, "x"), config.stats);
-    stats.norm_y = features::MakeNormalisation(stats.y, BlocksOf(sel.layout, "y"), config.stats);
-    const std::string partial = dir + "/stats.h5";
-    if (Status s = WritePartialIfChanged(partial, stats); !s.ok()) return s;
-    std::string partial_sha;
-    if (Status s = formats::Sha256File(partial, &partial_sha); !s.ok()) return s;
-    StatsFile merged;
-    const std::string merged_path = config.output.dir + "/stats.h5";
-    const bool have_merged = ReadStatsFile(merged_path, &merged).ok() && merged.kind == "merged" &&
-                             std::find(merged.parts.begin(), merged.parts.end(), partial_sha) != merged.parts.end();
-    if (!have_merged) {
-      result->awaiting_merge = true;
-      std::vector<ClipReport> pending;
-      for (const FeaturedClip* c : sel.clips) {
-        pending.push_back({c->id, c->source, true, "", {{"rows", c->rows}, {"split", nullptr}}});
-      }
-      for (ClipReport& r : report) pending.push_back(std::move(r));
-      const nlohmann::json summary = {{"state", "awaiting merge-stats"}, {"clips", sel.clips.size()},
-                                      {"groups", groups.size()}, {"candidates", stats.candidates.size()}};
-      if (Status s = MergeReport(WorkReportPath(config, options), "shards", summary, pending, false); !s.ok()) return s;
-      result->seconds = SecondsSince(start);
-      return Status::Ok();
-    }
-    const std::set<std::string> val(merged.val_groups.begin(), merged.val_groups.end());
-    for (const std::string& id : ids) sel.is_val.push_back(val.count(OriginalId(id)) > 0);
-    nx = merged.norm_x;
-    ny = merged.norm_y;
-    stats_name = "../stats.h5";
-    if (Status s = formats::Sha256File(merged_path, &stats_sha); !s.ok()) return s;
-    inputs_extra = "\nmerged=" + stats_sha;
-  }
+// The selection's layout, config, ids and groups; the output directory created.
+Status PrepareSelection(const formats::Config& config, Selected* sel, ShardPlan* plan, ShardResult* result) {
+  sel->config_toml = formats::ToToml(config);
+  sel->layout_json = sel->clips.front()->layout_json;
+  sel->layout = nlohmann::json::parse(sel->layout_json, nullptr, false);
+  if (!sel->layout.is_object()) return Status::Error(ErrorKind::kInternal, "the features' layout JSON does not parse");
+  for (const FeaturedClip* c : sel->clips) plan->ids.push_back(c->id);
+  plan->groups = GroupsByKey(plan->ids, config.output.seed);
+  result->groups = static_cast<int>(plan->groups.size());
+  std::error_code ec;
+  fs::create_directories(plan->dir, ec);
+  if (ec) return Status::Error(ErrorKind::kIo, plan->dir + ": cannot create the output directory: " + ec.message());
+  plan->stats.config_toml = sel->config_toml;
+  plan->stats.layout_json = sel->layout_json;
+  plan->stats.x = features::ColumnStats(sel->layout.value("x_dim", 0));
+  plan->stats.y = features::ColumnStats(sel->layout.value("y_dim", 0));
+  return Status::Ok();
+}
 
-  // Clip table, per-clip report entries and the hash of everything the shards depend on.
-  std::string inputs_key = std::string(kShardAlgorithm) + "\n" + sel.config_toml;
-  std::vector<ClipReport> clip_reports;
-  for (std::size_t k = 0; k < sel.clips.size(); ++k) {
-    const FeaturedClip& c = *sel.clips[k];
+// A partition's map step: its partial statistics (groups that may be validation groups keep
+// their own accumulators) and, once merge-stats has written them, the merged statistics and the
+// split. Without them result->awaiting_merge is set and the work report says so.
+Status PartitionStatistics(const formats::Config& config, const RunOptions& options, Selected* sel,
+                           ShardPlan* plan, ShardResult* result) {
+  StatsFile& stats = plan->stats;
+  const std::vector<std::string>& groups = plan->groups;
+  const int x_dim = stats.x.dims(), y_dim = stats.y.dims();
+  const std::size_t k_max = ValidationGroupCount(GroupsByKey(AllClipIds(config), config.output.seed).size(),
+                                                 config.output.val_fraction);
+  stats.kind = "partial";
+  stats.partition = {options.partition_index, options.partition_count};
+  stats.groups = groups;
+  stats.candidates.assign(groups.begin(), groups.begin() + static_cast<std::ptrdiff_t>(std::min(k_max, groups.size())));
+  std::map<std::string, int> slot;  // original -> accumulator: 0 = definite training, 1 + candidate
+  for (std::size_t g = 0; g < stats.candidates.size(); ++g) slot[stats.candidates[g]] = static_cast<int>(g) + 1;
+  std::vector<features::ColumnStats> ax(stats.candidates.size() + 1, features::ColumnStats(x_dim));
+  std::vector<features::ColumnStats> ay(stats.candidates.size() + 1, features::ColumnStats(y_dim));
+  if (Status s = AccumulateStats(config, options, *sel, [&](std::size_t k) {
+        const auto it = slot.find(OriginalId(sel->clips[k]->id));
+        return it == slot.end() ? 0 : it->second;
+      }, &ax, &ay); !s.ok()) {
+    return s;
+  }
+  stats.x = ax[0];
+  stats.y = ay[0];
+  stats.candidate_x.assign(ax.begin() + 1, ax.end());
+  stats.candidate_y.assign(ay.begin() + 1, ay.end());
+  stats.norm_x = features::MakeNormalisation(stats.x, LayoutBlocks(sel->layout, "x"), config.stats);
+  stats.norm_y = features::MakeNormalisation(stats.y, LayoutBlocks(sel->layout, "y"), config.stats);
+  const std::string partial = plan->dir + "/stats.h5";
+  if (Status s = WritePartialIfChanged(partial, stats); !s.ok()) return s;
+  std::string partial_sha;
+  if (Status s = formats::Sha256File(partial, &partial_sha); !s.ok()) return s;
+  StatsFile merged;
+  const std::string merged_path = config.output.dir + "/stats.h5";
+  const bool have_merged = ReadStatsFile(merged_path, &merged).ok() && merged.kind == "merged" &&
+                           std::find(merged.parts.begin(), merged.parts.end(), partial_sha) != merged.parts.end();
+  if (!have_merged) {
+    result->awaiting_merge = true;
+    std::vector<ClipReport> pending;
+    for (const FeaturedClip* c : sel->clips) {
+      pending.push_back({c->id, c->source, true, "", {{"rows", c->rows}, {"split", nullptr}}});
+    }
+    for (ClipReport& r : plan->report) pending.push_back(std::move(r));
+    const nlohmann::json summary = {{"state", "awaiting merge-stats"}, {"clips", sel->clips.size()},
+                                    {"groups", groups.size()}, {"candidates", stats.candidates.size()}};
+    return MergeReport(WorkReportPath(config, options), "shards", summary, pending, false);
+  }
+  const std::set<std::string> val(merged.val_groups.begin(), merged.val_groups.end());
+  for (const std::string& id : plan->ids) sel->is_val.push_back(val.count(OriginalId(id)) > 0);
+  plan->nx = merged.norm_x;
+  plan->ny = merged.norm_y;
+  plan->stats_name = "../stats.h5";
+  if (Status s = formats::Sha256File(merged_path, &plan->stats_sha); !s.ok()) return s;
+  plan->inputs_extra = "\nmerged=" + plan->stats_sha;
+  return Status::Ok();
+}
+
+// The clip table, the per-clip report entries (the skipped clips last) and the hash of
+// everything the shards depend on.
+Status MakeClipTable(const formats::Config& config, Selected* sel, ShardPlan* plan,
+                     std::vector<ClipReport>* clip_reports, ShardResult* result) {
+  std::string inputs_key = std::string(kShardAlgorithm) + "\n" + sel->config_toml;
+  for (std::size_t k = 0; k < sel->clips.size(); ++k) {
+    const FeaturedClip& c = *sel->clips[k];
     CanonicalClip header;
-    if (Status s = ReadClipHeader(ClipPath(work, c.id), &header); !s.ok()) return s;
-    const char* split = sel.is_val[k] ? "val" : "train";
-    sel.clips_json.push_back({{"id", static_cast<int>(k)}, {"name", c.id}, {"path", header.source},
-                              {"sha256", header.source_sha256}, {"fps", header.fps}, {"frames", header.frames()},
-                              {"mirrored", header.mirrored}, {"split", split}});
-    inputs_key += "\n" + c.id + "=" + FeaturesHashOf(FeaturesPath(work, c.id));
-    clip_reports.push_back({c.id, c.source, true, "", {{"rows", c.rows}, {"split", split}}});
-    (sel.is_val[k] ? result->val_clips : result->train_clips) += 1;
+    if (Status s = ReadClipHeader(ClipPath(config.output.work, c.id), &header); !s.ok()) return s;
+    const char* split = sel->is_val[k] ? "val" : "train";
+    sel->clips_json.push_back({{"id", static_cast<int>(k)}, {"name", c.id}, {"path", header.source},
+                               {"sha256", header.source_sha256}, {"fps", header.fps}, {"frames", header.frames()},
+                               {"mirrored", header.mirrored}, {"split", split}});
+    inputs_key += "\n" + c.id + "=" + FeaturesHashOf(FeaturesPath(config.output.work, c.id));
+    clip_reports->push_back({c.id, c.source, true, "", {{"rows", c.rows}, {"split", split}}});
+    (sel->is_val[k] ? result->val_clips : result->train_clips) += 1;
   }
-  sel.inputs_sha256 = formats::Sha256Hex(inputs_key + inputs_extra);
-  for (ClipReport& r : report) clip_reports.push_back(std::move(r));
+  sel->inputs_sha256 = formats::Sha256Hex(inputs_key + plan->inputs_extra);
+  for (ClipReport& r : plan->report) clip_reports->push_back(std::move(r));
+  return Status::Ok();
+}
 
-  const Existing existing = options.force ? Existing::kNone : CheckExisting(dir, sel.inputs_sha256, result);
-  // Single build: the statistics over the training split (unless the dataset is complete: then
-  // its stats.h5 has them).
-  if (!options.partitioned()) {
-    stats.kind = "single";
-    if (existing == Existing::kComplete && ReadStatsFile(dir + "/stats.h5", &stats).ok()) {
-      nx = stats.norm_x;
-      ny = stats.norm_y;
-    } else {
-      std::vector<features::ColumnStats> ax(1, features::ColumnStats(x_dim)), ay(1, features::ColumnStats(y_dim));
-      if (Status s = AccumulateStats(config, options, sel, [&](std::size_t k) { return sel.is_val[k] ? -1 : 0; },
-                                     &ax, &ay);
-          !s.ok()) {
-        return s;
-      }
-      stats.x = ax[0];
-      stats.y = ay[0];
-      stats.norm_x = nx = features::MakeNormalisation(stats.x, BlocksOf(sel.layout, "x"), config.stats);
-      stats.norm_y = ny = features::MakeNormalisation(stats.y, BlocksOf(sel.layout, "y"), config.stats);
-      if (stats.x.count == 0) return Status::Error(ErrorKind::kBadInput, "the training split has no rows");
-    }
+// A single build's statistics over the training split (unless the dataset is complete: then its
+// stats.h5 has them).
+Status SingleStatistics(const formats::Config& config, const RunOptions& options, bool complete,
+                        const Selected& sel, ShardPlan* plan) {
+  StatsFile& stats = plan->stats;
+  const int x_dim = stats.x.dims(), y_dim = stats.y.dims();
+  stats.kind = "single";
+  if (complete && ReadStatsFile(plan->dir + "/stats.h5", &stats).ok()) {
+    plan->nx = stats.norm_x;
+    plan->ny = stats.norm_y;
+    return Status::Ok();
   }
-  result->zero_std_x = nx.zero_std_columns;
-  result->zero_std_y = ny.zero_std_columns;
+  std::vector<features::ColumnStats> ax(1, features::ColumnStats(x_dim)), ay(1, features::ColumnStats(y_dim));
+  if (Status s = AccumulateStats(config, options, sel, [&](std::size_t k) { return sel.is_val[k] ? -1 : 0; }, &ax, &ay);
+      !s.ok()) {
+    return s;
+  }
+  stats.x = ax[0];
+  stats.y = ay[0];
+  stats.norm_x = plan->nx = features::MakeNormalisation(stats.x, LayoutBlocks(sel.layout, "x"), config.stats);
+  stats.norm_y = plan->ny = features::MakeNormalisation(stats.y, LayoutBlocks(sel.layout, "y"), config.stats);
+  if (stats.x.count == 0) return Status::Error(ErrorKind::kBadInput, "the training split has no rows");
+  return Status::Ok();
+}
 
-  // The work directory's report gets the shard stage's part (every run); OUT/report.json is a
-  // copy of it, written with the dataset.
+// The work directory's report gets the shard stage's part (every run); OUT/report.json is a
+// copy of it, written with the dataset.
+Status ReportShards(const formats::Config& config, const RunOptions& options, const Selected& sel,
+                    const ShardPlan& plan, const std::vector<ClipReport>& clip_reports, const ShardResult& result) {
   std::int64_t train_rows = 0, val_rows = 0;
   std::set<std::string> val_groups;
   for (std::size_t k = 0; k < sel.clips.size(); ++k) {
     (sel.is_val[k] ? val_rows : train_rows) += sel.clips[k]->rows;
-    if (sel.is_val[k]) val_groups.insert(OriginalId(ids[k]));
+    if (sel.is_val[k]) val_groups.insert(OriginalId(plan.ids[k]));
   }
   const nlohmann::json summary = {{"train_rows", train_rows}, {"val_rows", val_rows},
-                                  {"train_clips", result->train_clips}, {"val_clips", result->val_clips},
-                                  {"groups", groups.size()}, {"val_groups", val_groups.size()},
-                                  {"zero_std_x", result->zero_std_x}, {"zero_std_y", result->zero_std_y}};
-  if (Status s = MergeReport(WorkReportPath(config, options), "shards", summary, clip_reports, false); !s.ok()) {
-    return s;
-  }
+                                  {"train_clips", result.train_clips}, {"val_clips", result.val_clips},
+                                  {"groups", plan.groups.size()}, {"val_groups", val_groups.size()},
+                                  {"zero_std_x", result.zero_std_x}, {"zero_std_y", result.zero_std_y}};
+  return MergeReport(WorkReportPath(config, options), "shards", summary, clip_reports, false);
+}
 
+// Writes what `existing` lacks: nothing when complete; around intact shards, the statistics, the
+// report and the manifest; else the whole dataset.
+Status WriteWhatIsMissing(const formats::Config& config, const RunOptions& options, Existing existing,
+                          const Selected& sel, ShardPlan* plan, ShardResult* result) {
   if (existing == Existing::kComplete) {
     result->up_to_date = true;
-    result->seconds = SecondsSince(start);
     return Status::Ok();
   }
+  const std::string& dir = plan->dir;
   // From here on the directory is incomplete: the manifest goes first, and comes back last.
+  std::error_code ec;
   fs::remove(dir + "/manifest.json", ec);
   if (!options.partitioned()) {
-    if (Status s = WriteStatsFile(dir + "/stats.h5", stats); !s.ok()) return s;
-    if (Status s = formats::Sha256File(dir + "/stats.h5", &stats_sha); !s.ok()) return s;
+    if (Status s = WriteStatsFile(dir + "/stats.h5", plan->stats); !s.ok()) return s;
+    if (Status s = formats::Sha256File(dir + "/stats.h5", &plan->stats_sha); !s.ok()) return s;
   }
   if (existing == Existing::kShardsIntact) {
     // The shards are this build's (same inputs, sizes as listed): only what is around them is
@@ -690,131 +677,62 @@ Status RunShards(const formats::Config& config, const RunOptions& options,
     for (const ShardInfo& s : result->shards) listed.insert(s.name);
     result->stale_removed = RemoveStaleShards(dir, listed);
     if (Status s = WriteDatasetReport(WorkReportPath(config, options), dir); !s.ok()) return s;
-    if (Status s = WriteDatasetManifest(dir, sel, stats_name, stats_sha, *result); !s.ok()) return s;
+    if (Status s = WriteDatasetManifest(dir, sel, plan->stats_name, plan->stats_sha, *result); !s.ok()) return s;
     result->up_to_date = true;
     result->repaired = true;
+    return Status::Ok();
+  }
+  return WriteDataset(config, options, dir, sel, plan->nx, plan->ny, plan->stats_name, plan->stats_sha, result);
+}
+
+// The steps of RunShards up to the writing, for a directory with clips.
+Status PlanAndWrite(const formats::Config& config, const RunOptions& options, Selected* sel, ShardPlan* plan,
+                    ShardResult* result) {
+  if (Status s = PrepareSelection(config, sel, plan, result); !s.ok()) return s;
+  if (!options.partitioned()) {
+    // Decided over the clips that have rows: a skipped clip takes no validation slot.
+    sel->is_val = SplitClips(plan->ids, config.output.val_fraction, config.output.seed);
+    const std::size_t n_val = ValidationGroupCount(plan->groups.size(), config.output.val_fraction);
+    plan->stats.val_groups.assign(plan->groups.begin(), plan->groups.begin() + static_cast<std::ptrdiff_t>(n_val));
+  } else {
+    if (Status s = PartitionStatistics(config, options, sel, plan, result); !s.ok() || result->awaiting_merge) return s;
+  }
+  std::vector<ClipReport> clip_reports;
+  if (Status s = MakeClipTable(config, sel, plan, &clip_reports, result); !s.ok()) return s;
+  const Existing existing = options.force ? Existing::kNone : CheckExisting(plan->dir, sel->inputs_sha256, result);
+  if (!options.partitioned()) {
+    if (Status s = SingleStatistics(config, options, existing == Existing::kComplete, *sel, plan); !s.ok()) return s;
+  }
+  result->zero_std_x = plan->nx.zero_std_columns;
+  result->zero_std_y = plan->ny.zero_std_columns;
+  if (Status s = ReportShards(config, options, *sel, *plan, clip_reports, *result); !s.ok()) return s;
+  return WriteWhatIsMissing(config, options, existing, *sel, plan, result);
+}
+
+}  // namespace
+
+Status RunShards(const formats::Config& config, const RunOptions& options,
+                 const std::vector<FeaturedClip>& featured, ShardResult* result) {
+  const auto start = std::chrono::steady_clock::now();
+  *result = ShardResult{};
+  if (options.threads > 0) omp_set_num_threads(options.threads);
+  ShardPlan plan;
+  plan.dir = options.partitioned() ? config.output.dir + "/" + PartitionName(options) : config.output.dir;
+  result->dir = plan.dir;
+  result->temporary_removed = RemoveLeftovers(config, options, plan.dir);
+  Selected sel;
+  if (Status s = SelectClips(featured, options, &sel, &plan, result); !s.ok()) return s;
+  if (sel.clips.empty()) {
+    if (!options.partitioned()) return Status::Error(ErrorKind::kBadInput, "no clip has rows: nothing to shard");
+    // A partition the hash gave no clip with rows: nothing to shard.
+    result->empty_partition = true;
+    if (Status s = WriteEmptyPartial(config, options, plan.dir); !s.ok()) return s;
     result->seconds = SecondsSince(start);
     return Status::Ok();
   }
-  if (Status s = WriteDataset(config, options, dir, sel, nx, ny, stats_name, stats_sha, result); !s.ok()) return s;
-  result->seconds = SecondsSince(start);
-  return Status::Ok();
-}
-
-Status MergeStats(const std::string& out_dir, const std::vector<std::string>& part_dirs, MergeResult* result) {
-  *result = MergeResult{};
-  std::vector<std::string> dirs = part_dirs;
-  std::sort(dirs.begin(), dirs.end());  // a fixed order, whatever order the shell gives
-  dirs.erase(std::unique(dirs.begin(), dirs.end()), dirs.end());
-  if (dirs.empty()) return Status::Error(ErrorKind::kConfig, "merge-stats: no partition directories given");
-
-  // Pass 1: the partitions, their groups, and the split over all of them.
-  StatsFile first;
-  std::string first_path;
-  int count = 0;
-  std::map<int, std::string> path_of_index;
-  std::vector<std::string> all_groups, shas;
-  std::map<std::string, std::string> part_of_group;
-  for (const std::string& d : dirs) {
-    StatsFile part;
-    const std::string path = d + "/stats.h5";
-    if (Status s = ReadStatsFile(path, &part); !s.ok()) return s;
-    if (part.kind != "partial") {
-      return Status::Error(ErrorKind::kBadInput, path + ": expected partial statistics of a --partition build, found '" +
-                                                     part.kind + "'");
-    }
-    if (part.partition.size() != 2 || part.partition[1] < 2 || part.partition[0] < 0 ||
-        part.partition[0] >= part.partition[1]) {
-      return Status::Error(ErrorKind::kBadInput, path + ": has no valid partition attribute (I, N)");
-    }
-    if (count == 0) count = part.partition[1];
-    if (part.partition[1] != count) {
-      return Status::Error(ErrorKind::kBadInput, path + ": partition " + std::to_string(part.partition[0]) + "/" +
-                                                     std::to_string(part.partition[1]) + " of another partitioning than " +
-                                                     path_of_index.begin()->second + " (of " + std::to_string(count) + ")");
-    }
-    if (!path_of_index.emplace(part.partition[0], path).second) {
-      return Status::Error(ErrorKind::kBadInput, path + ": partition " + std::to_string(part.partition[0]) + "/" +
-                                                     std::to_string(count) + " is also " + path_of_index[part.partition[0]]);
-    }
-    if (!part.layout_json.empty()) {  // empty partitions have no layout
-      if (first_path.empty()) {
-        first = part;
-        first_path = path;
-      } else if (part.layout_json != first.layout_json || part.config_toml != first.config_toml) {
-        return Status::Error(ErrorKind::kBadInput, path + ": its layout or config differs from " + first_path + "'s");
-      }
-    }
-    for (const std::string& g : part.groups) {
-      if (!part_of_group.emplace(g, path).second) {
-        return Status::Error(ErrorKind::kBadInput, path + ": group " + g + " is also in " + part_of_group[g]);
-      }
-      all_groups.push_back(g);
-    }
-    std::string sha;
-    if (Status s = formats::Sha256File(path, &sha); !s.ok()) return s;
-    shas.push_back(sha);
-  }
-  for (int i = 0; i < count; ++i) {
-    if (!path_of_index.count(i)) {
-      return Status::Error(ErrorKind::kBadInput, "merge-stats: partition " + std::to_string(i) + "/" +
-                                                     std::to_string(count) + " is missing (give every part-I-of-" +
-                                                     std::to_string(count) + " directory)");
-    }
-  }
-  if (first_path.empty()) return Status::Error(ErrorKind::kBadInput, "merge-stats: no partition has rows");
-  formats::Config config;
-  if (Status s = formats::LoadConfig(first.config_toml, first_path + " (config attribute)", &config); !s.ok()) {
-    return s;
-  }
-  const std::vector<std::string> groups = GroupsByKey(all_groups, config.output.seed);
-  const std::size_t n_val = ValidationGroupCount(groups.size(), config.output.val_fraction);
-  const std::set<std::string> val(groups.begin(), groups.begin() + static_cast<std::ptrdiff_t>(n_val));
-
-  // Pass 2: every partition's training statistics and its candidates that are training, in the
-  // sorted order of the directories, each partition's candidates in key order.
-  StatsFile merged;
-  merged.kind = "merged";
-  merged.layout_json = first.layout_json;
-  merged.config_toml = first.config_toml;
-  merged.x = features::ColumnStats(first.x.dims());
-  merged.y = features::ColumnStats(first.y.dims());
-  merged.parts = shas;
-  std::size_t val_found = 0;
-  for (const std::string& d : dirs) {
-    StatsFile part;
-    const std::string path = d + "/stats.h5";
-    if (Status s = ReadStatsFile(path, &part); !s.ok()) return s;
-    if (part.layout_json.empty()) continue;
-    merged.x.Merge(part.x);
-    merged.y.Merge(part.y);
-    for (std::size_t k = 0; k < part.candidates.size(); ++k) {
-      if (val.count(part.candidates[k])) {
-        ++val_found;
-        continue;
-      }
-      merged.x.Merge(part.candidate_x[k]);
-      merged.y.Merge(part.candidate_y[k]);
-    }
-  }
-  if (val_found != val.size()) {
-    return Status::Error(ErrorKind::kInternal, "merge-stats: " + std::to_string(val.size() - val_found) +
-                                                   " validation groups are not among the partitions' candidates");
-  }
-  if (merged.x.count == 0) return Status::Error(ErrorKind::kBadInput, "merge-stats: the training split has no rows");
-  const nlohmann::json lj = nlohmann::json::parse(merged.layout_json, nullptr, false);
-  merged.norm_x = features::MakeNormalisation(merged.x, BlocksOf(lj, "x"), config.stats);
-  merged.norm_y = features::MakeNormalisation(merged.y, BlocksOf(lj, "y"), config.stats);
-  merged.val_groups.assign(groups.begin(), groups.begin() + static_cast<std::ptrdiff_t>(n_val));
-  std::error_code ec;
-  fs::create_directories(out_dir, ec);
-  RemoveTemporaryFiles(out_dir, [](const std::string& base) { return base == "stats.h5"; });
-  if (Status s = WriteStatsFile(out_dir + "/stats.h5", merged); !s.ok()) return s;
-  result->parts = static_cast<int>(dirs.size());
-  result->groups = static_cast<int>(groups.size());
-  result->val_groups = static_cast<int>(n_val);
-  result->train_rows = static_cast<std::int64_t>(merged.x.count);
-  return Status::Ok();
+  const Status s = PlanAndWrite(config, options, &sel, &plan, result);
+  if (s.ok()) result->seconds = SecondsSince(start);
+  return s;
 }
 
 }  // namespace mocapforge::pipeline
