@@ -75,19 +75,8 @@ struct HeightRange {
   }
 };
 
-}  // namespace
-
-// Returns the bottom of the height legend.
-double DrawTopDown(const RenderClip& c, const RenderOptions& o, const TopDown& t, const Box& legend, Page* pg) {
-  std::string& s = pg->s;
-  const Box& b = t.box;
-  s += "<g id=\"topdown\">\n";
-  s += "<clipPath id=\"topdown-clip\"><rect x=\"" + Num(b.x) + "\" y=\"" + Num(b.y) + "\" width=\"" + Num(b.w) +
-       "\" height=\"" + Num(b.h) + "\"/></clipPath>\n";
-  pg->Rect(b, "fill=\"#eeeeee\"");
-
-  // Terrain: one rect per horizontal run of cells of one colour level.
-  const ViewMap vm = ViewOfMap(c, t, o.max_map_cells);
+// The height range of the colour ramp over the view's map cells (or the floor).
+HeightRange RangeOf(const RenderClip& c, const ViewMap& vm) {
   HeightRange range;
   if (vm.any) {
     range.lo = vm.lo;
@@ -96,7 +85,13 @@ double DrawTopDown(const RenderClip& c, const RenderOptions& o, const TopDown& t
     range.lo = range.hi = c.floor_m;
   }
   range.flat = !(range.hi - range.lo >= 0.02);
-  const int levels = o.height_levels;
+  return range;
+}
+
+// Terrain: one rect per horizontal run of cells of one colour level. Returns how many rects.
+int DrawMap(const RenderClip& c, const TopDown& t, const ViewMap& vm, const HeightRange& range, int levels, Page* pg) {
+  std::string& s = pg->s;
+  const Box& b = t.box;
   int map_rects = 0;
   s += "<g id=\"terrain-map\" clip-path=\"url(#topdown-clip)\" shape-rendering=\"crispEdges\">\n";
   if (!vm.any) {
@@ -130,19 +125,25 @@ double DrawTopDown(const RenderClip& c, const RenderOptions& o, const TopDown& t
     }
   }
   s += "</g>\n";
+  return map_rects;
+}
 
-  // Grid every metre (or coarser), light, under the trajectory.
-  {
-    const double step = NiceStep(std::max(t.x1() - t.x0, t.z1() - t.z0), 8.0) >= 1.0
-                            ? NiceStep(std::max(t.x1() - t.x0, t.z1() - t.z0), 8.0)
-                            : 1.0;
-    s += "<g id=\"grid\" stroke=\"#ffffff\" stroke-opacity=\"0.55\" stroke-width=\"0.8\">\n";
-    for (double x = std::ceil(t.x0 / step) * step; x <= t.x1(); x += step) pg->Line(t.X(x), b.y, t.X(x), b.y + b.h, "");
-    for (double z = std::ceil(t.z0 / step) * step; z <= t.z1(); z += step) pg->Line(b.x, t.Y(z), b.x + b.w, t.Y(z), "");
-    s += "</g>\n";
-  }
+// Grid every metre (or coarser), light, under the trajectory.
+void DrawGrid(const TopDown& t, Page* pg) {
+  std::string& s = pg->s;
+  const Box& b = t.box;
+  const double step = NiceStep(std::max(t.x1() - t.x0, t.z1() - t.z0), 8.0) >= 1.0
+                          ? NiceStep(std::max(t.x1() - t.x0, t.z1() - t.z0), 8.0)
+                          : 1.0;
+  s += "<g id=\"grid\" stroke=\"#ffffff\" stroke-opacity=\"0.55\" stroke-width=\"0.8\">\n";
+  for (double x = std::ceil(t.x0 / step) * step; x <= t.x1(); x += step) pg->Line(t.X(x), b.y, t.X(x), b.y + b.h, "");
+  for (double z = std::ceil(t.z0 / step) * step; z <= t.z1(); z += step) pg->Line(b.x, t.Y(z), b.x + b.w, t.Y(z), "");
+  s += "</g>\n";
+}
 
-  // Trajectory, with a dot and the time every few seconds.
+// Trajectory, with a dot and the time every few seconds. Returns the trajectory in page pixels.
+std::vector<Eigen::Vector2d> DrawTrajectory(const RenderClip& c, const RenderOptions& o, const TopDown& t, Page* pg) {
+  std::string& s = pg->s;
   std::vector<Eigen::Vector2d> px(c.root_xz.size());
   for (std::size_t i = 0; i < px.size(); ++i) px[i] = t.P(c.root_xz[i]);
   pg->Polyline(px, o.tolerance_px,
@@ -167,8 +168,12 @@ double DrawTopDown(const RenderClip& c, const RenderOptions& o, const TopDown& t
     }
     s += "</g>\n";
   }
+  return px;
+}
 
-  // Facing arrows: a fixed length on the page, so they read at any scale.
+// Facing arrows: a fixed length on the page, so they read at any scale.
+void DrawFacing(const RenderClip& c, const RenderOptions& o, const std::vector<Eigen::Vector2d>& px, Page* pg) {
+  std::string& s = pg->s;
   s += "<g id=\"facing\" stroke=\"#00897b\" stroke-width=\"1.6\" fill=\"none\" stroke-linecap=\"round\">\n";
   for (int f : FacingFrames(c.frames, c.fps, o.facing_interval_s)) {
     const Eigen::Vector2d p = px[static_cast<std::size_t>(f)];
@@ -183,15 +188,21 @@ double DrawTopDown(const RenderClip& c, const RenderOptions& o, const TopDown& t
          Num(h2.y()) + "\"/>\n";
   }
   s += "</g>\n";
+}
 
-  // Start and end.
+// Start and end.
+void DrawStartAndEnd(const std::vector<Eigen::Vector2d>& px, Page* pg) {
+  std::string& s = pg->s;
   if (!px.empty()) {
     s += "<circle id=\"start\" cx=\"" + Num(px.front().x()) + "\" cy=\"" + Num(px.front().y()) +
          "\" r=\"6\" fill=\"#ffffff\" stroke=\"#2a9d4b\" stroke-width=\"2.5\"/>\n";
     pg->Rect({px.back().x() - 5, px.back().y() - 5, 10, 10}, "id=\"end\" fill=\"#222222\"");
   }
+}
 
-  // Footstep contacts: one marker per contact run at the joint's mean position over the run.
+// Footstep contacts: one marker per contact run at the joint's mean position over the run.
+void DrawContacts(const RenderClip& c, const TopDown& t, Page* pg) {
+  std::string& s = pg->s;
   s += "<g id=\"contacts-topdown\" stroke=\"#ffffff\" stroke-width=\"1\" fill-opacity=\"0.9\">\n";
   for (const ContactRun& run : ContactRuns(c.contacts, c.frames)) {
     Eigen::Vector2d m = Eigen::Vector2d::Zero();
@@ -214,41 +225,46 @@ double DrawTopDown(const RenderClip& c, const RenderOptions& o, const TopDown& t
     }
   }
   s += "</g>\n";
-  pg->Rect(b, "fill=\"none\" stroke=\"#555555\" stroke-width=\"1\"");
+}
 
-  // Scale bar: bottom left, a nice length of about a fifth of the view.
-  {
-    const double width_m = t.x1() - t.x0;
-    double len = NiceStep(width_m / 5.0, 1.0);
-    const double bar_px = len * t.scale;
-    const double x = b.x + 16, y = b.y + b.h - 22;
-    s += "<g id=\"scale-bar\" font-family=\"" + std::string(kFont) + "\">\n";
-    pg->Rect({x - 6, y - 18, bar_px + 46, 30}, "fill=\"#ffffff\" fill-opacity=\"0.8\" rx=\"3\"");
-    pg->Rect({x, y, bar_px / 2, 6}, "fill=\"#222222\"");
-    pg->Rect({x + bar_px / 2, y, bar_px / 2, 6}, "fill=\"#ffffff\" stroke=\"#222222\" stroke-width=\"1\"");
-    const int dec = DecimalsFor(len);
-    pg->Text(x, y - 4, "0", 11, "text-anchor=\"middle\"");
-    pg->Text(x + bar_px / 2, y - 4, Num(len / 2, dec + 1), 11, "text-anchor=\"middle\"");
-    pg->Text(x + bar_px, y - 4, Num(len, dec), 11, "text-anchor=\"middle\"");
-    pg->Text(x + bar_px + 8, y + 7, "m", 11);
-    s += "</g>\n";
-  }
-
-  // Axis indicator: top right. Seen from above (+y) with +x to the right, +z points down.
-  {
-    const double ox = b.x + b.w - 70, oy = b.y + 18;
-    s += "<g id=\"axes\" font-family=\"" + std::string(kFont) + "\">\n";
-    pg->Rect({ox - 12, oy - 10, 76, 68}, "fill=\"#ffffff\" fill-opacity=\"0.8\" rx=\"3\"");
-    s += "<path d=\"M" + Num(ox) + " " + Num(oy) + "h36m-6 -4l6 4l-6 4M" + Num(ox) + " " + Num(oy) +
-         "v36m-4 -6l4 6l4 -6\" stroke=\"#222222\" stroke-width=\"1.6\" fill=\"none\"/>\n";
-    pg->Text(ox + 40, oy + 4, "+x", 12, "font-weight=\"bold\"");
-    pg->Text(ox - 6, oy + 50, "+z", 12, "font-weight=\"bold\"");
-    pg->Text(ox + 14, oy + 24, "from +y", 9.5, "fill=\"#555555\"");
-    s += "</g>\n";
-  }
+// Scale bar: bottom left, a nice length of about a fifth of the view.
+void DrawScaleBar(const TopDown& t, Page* pg) {
+  std::string& s = pg->s;
+  const Box& b = t.box;
+  const double width_m = t.x1() - t.x0;
+  double len = NiceStep(width_m / 5.0, 1.0);
+  const double bar_px = len * t.scale;
+  const double x = b.x + 16, y = b.y + b.h - 22;
+  s += "<g id=\"scale-bar\" font-family=\"" + std::string(kFont) + "\">\n";
+  pg->Rect({x - 6, y - 18, bar_px + 46, 30}, "fill=\"#ffffff\" fill-opacity=\"0.8\" rx=\"3\"");
+  pg->Rect({x, y, bar_px / 2, 6}, "fill=\"#222222\"");
+  pg->Rect({x + bar_px / 2, y, bar_px / 2, 6}, "fill=\"#ffffff\" stroke=\"#222222\" stroke-width=\"1\"");
+  const int dec = DecimalsFor(len);
+  pg->Text(x, y - 4, "0", 11, "text-anchor=\"middle\"");
+  pg->Text(x + bar_px / 2, y - 4, Num(len / 2, dec + 1), 11, "text-anchor=\"middle\"");
+  pg->Text(x + bar_px, y - 4, Num(len, dec), 11, "text-anchor=\"middle\"");
+  pg->Text(x + bar_px + 8, y + 7, "m", 11);
   s += "</g>\n";
+}
 
-  // Height legend: the quantised ramp with ticks in metres.
+// Axis indicator: top right. Seen from above (+y) with +x to the right, +z points down.
+void DrawAxes(const Box& b, Page* pg) {
+  std::string& s = pg->s;
+  const double ox = b.x + b.w - 70, oy = b.y + 18;
+  s += "<g id=\"axes\" font-family=\"" + std::string(kFont) + "\">\n";
+  pg->Rect({ox - 12, oy - 10, 76, 68}, "fill=\"#ffffff\" fill-opacity=\"0.8\" rx=\"3\"");
+  s += "<path d=\"M" + Num(ox) + " " + Num(oy) + "h36m-6 -4l6 4l-6 4M" + Num(ox) + " " + Num(oy) +
+       "v36m-4 -6l4 6l4 -6\" stroke=\"#222222\" stroke-width=\"1.6\" fill=\"none\"/>\n";
+  pg->Text(ox + 40, oy + 4, "+x", 12, "font-weight=\"bold\"");
+  pg->Text(ox - 6, oy + 50, "+z", 12, "font-weight=\"bold\"");
+  pg->Text(ox + 14, oy + 24, "from +y", 9.5, "fill=\"#555555\"");
+  s += "</g>\n";
+}
+
+// Height legend: the quantised ramp with ticks in metres. Returns its bottom.
+double DrawHeightLegend(const RenderClip& c, const ViewMap& vm, const HeightRange& range, int levels, const Box& legend,
+                        Page* pg) {
+  std::string& s = pg->s;
   s += "<g id=\"height-legend\" font-family=\"" + std::string(kFont) + "\">\n";
   pg->Text(legend.x, legend.y, "terrain height (m, world y)", 12.5, "font-weight=\"bold\"");
   const double bar_x = legend.x, bar_y = legend.y + 12, bar_w = 22, bar_h = legend.h - 20;
@@ -277,6 +293,33 @@ double DrawTopDown(const RenderClip& c, const RenderOptions& o, const TopDown& t
     legend_bottom = bar_y + bar_h + 15;
   }
   s += "</g>\n";
+  return legend_bottom;
+}
+
+}  // namespace
+
+// The view, its parts in drawing order, then the height legend (whose bottom it returns).
+double DrawTopDown(const RenderClip& c, const RenderOptions& o, const TopDown& t, const Box& legend, Page* pg) {
+  std::string& s = pg->s;
+  const Box& b = t.box;
+  s += "<g id=\"topdown\">\n";
+  s += "<clipPath id=\"topdown-clip\"><rect x=\"" + Num(b.x) + "\" y=\"" + Num(b.y) + "\" width=\"" + Num(b.w) +
+       "\" height=\"" + Num(b.h) + "\"/></clipPath>\n";
+  pg->Rect(b, "fill=\"#eeeeee\"");
+  const ViewMap vm = ViewOfMap(c, t, o.max_map_cells);
+  const HeightRange range = RangeOf(c, vm);
+  const int levels = o.height_levels;
+  const int map_rects = DrawMap(c, t, vm, range, levels, pg);
+  DrawGrid(t, pg);
+  const std::vector<Eigen::Vector2d> px = DrawTrajectory(c, o, t, pg);
+  DrawFacing(c, o, px, pg);
+  DrawStartAndEnd(px, pg);
+  DrawContacts(c, t, pg);
+  pg->Rect(b, "fill=\"none\" stroke=\"#555555\" stroke-width=\"1\"");
+  DrawScaleBar(t, pg);
+  DrawAxes(b, pg);
+  s += "</g>\n";
+  const double legend_bottom = DrawHeightLegend(c, vm, range, levels, legend, pg);
   s += "<!-- terrain map: " + std::to_string(map_rects) + " rects -->\n";
   return legend_bottom;
 }
