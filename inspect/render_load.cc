@@ -72,11 +72,16 @@ std::string JoinIds(const std::vector<std::string>& ids) {
 
 std::string BaseName(const std::string& path) { return std::filesystem::path(path).filename().string(); }
 
-}  // namespace
+// A reader's error as kBadInput that names `path` (once).
+Status BadInputAt(const std::string& path, const Status& s) {
+  return Status::Error(ErrorKind::kBadInput,
+                       s.message().find(path) == std::string::npos ? path + ": " + s.message() : s.message());
+}
 
-Status LoadRenderClip(const formats::Config& config, const std::string& id, int variant, RenderClip* out) {
+// The canonical clip and its labels, checked against each other.
+Status ReadClipAndLabels(const std::string& work, const std::string& id, pipeline::CanonicalClip* clip,
+                         pipeline::ClipLabels* labels) {
   namespace fs = std::filesystem;
-  const std::string& work = config.output.work;
   const std::string clip_path = pipeline::ClipPath(work, id);
   const bool plausible = !id.empty() && id.find('/') == std::string::npos && id != "." && id != "..";
   if (!plausible || !fs::exists(clip_path)) {
@@ -84,12 +89,7 @@ Status LoadRenderClip(const formats::Config& config, const std::string& id, int 
                                                    " (clips: " + JoinIds(ListClipIds(work)) +
                                                    "; run mocapforge build first if none)");
   }
-  auto clip = std::make_unique<pipeline::CanonicalClip>();
-  if (Status s = pipeline::ReadClip(clip_path, clip.get()); !s.ok()) {
-    return Status::Error(ErrorKind::kBadInput, s.message().find(clip_path) == std::string::npos
-                                                   ? clip_path + ": " + s.message()
-                                                   : s.message());
-  }
+  if (Status s = pipeline::ReadClip(clip_path, clip); !s.ok()) return BadInputAt(clip_path, s);
   const int frames = clip->frames();
   if (frames < 1) return Status::Error(ErrorKind::kBadInput, clip_path + ": the clip has no frames");
 
@@ -98,75 +98,87 @@ Status LoadRenderClip(const formats::Config& config, const std::string& id, int 
     return Status::Error(ErrorKind::kBadInput,
                          labels_path + ": no labels for clip '" + id + "' (run mocapforge label CONFIG first)");
   }
-  pipeline::ClipLabels labels;
-  if (Status s = pipeline::ReadLabels(labels_path, &labels); !s.ok()) {
-    return Status::Error(ErrorKind::kBadInput, s.message().find(labels_path) == std::string::npos
-                                                   ? labels_path + ": " + s.message()
-                                                   : s.message());
-  }
-  if (labels.frames != frames || labels.contacts.size() != static_cast<std::size_t>(frames) * 4 ||
-      labels.gait.size() != static_cast<std::size_t>(frames) * features::kGaitClasses) {
-    return Status::Error(ErrorKind::kBadInput, labels_path + ": " + std::to_string(labels.frames) +
+  if (Status s = pipeline::ReadLabels(labels_path, labels); !s.ok()) return BadInputAt(labels_path, s);
+  if (labels->frames != frames || labels->contacts.size() != static_cast<std::size_t>(frames) * 4 ||
+      labels->gait.size() != static_cast<std::size_t>(frames) * features::kGaitClasses) {
+    return Status::Error(ErrorKind::kBadInput, labels_path + ": " + std::to_string(labels->frames) +
                                                    " frames of labels for a clip of " + std::to_string(frames) +
                                                    " frames (stale: run mocapforge label CONFIG)");
   }
+  return Status::Ok();
+}
 
+// Root trajectory, facing, contact joints, floor, contacts and gait of the clip.
+void FillMotion(const pipeline::CanonicalClip& clip, pipeline::ClipLabels* labels, RenderClip* out) {
   RenderClip& r = *out;
-  r = RenderClip{};
-  r.id = id;
-  r.source = clip->source;
-  r.clip_file = clip_path;
-  r.fps = clip->fps;
-  r.frames = frames;
+  const int frames = clip.frames();
   features::RootFrames root;
-  features::ComputeRootFramesFor(clip->global, clip->profile, clip->fps, 1.0 / 3.0, &root);
+  features::ComputeRootFramesFor(clip.global, clip.profile, clip.fps, 1.0 / 3.0, &root);
   r.root_xz.resize(static_cast<std::size_t>(frames));
   r.facing_xz.resize(static_cast<std::size_t>(frames));
   r.joints.resize(static_cast<std::size_t>(frames) * 4);
-  const std::array<int, 4> contact_joints = clip->profile.contact_joints();
+  const std::array<int, 4> contact_joints = clip.profile.contact_joints();
   for (int f = 0; f < frames; ++f) {
     const std::size_t u = static_cast<std::size_t>(f);
     r.root_xz[u] = {root.position[u].x(), root.position[u].z()};
     r.facing_xz[u] = root.facing[u];
     for (int j = 0; j < 4; ++j) {
       r.joints[u * 4 + static_cast<std::size_t>(j)] =
-          clip->global.position[clip->global.index(f, contact_joints[static_cast<std::size_t>(j)])];
+          clip.global.position[clip.global.index(f, contact_joints[static_cast<std::size_t>(j)])];
     }
   }
-  r.floor_m = features::FlatFloorHeight(clip->global, clip->skeleton, clip->profile);
-  r.contacts = std::move(labels.contacts);
-  r.gait = std::move(labels.gait);
-  {
-    std::unique_ptr<formats::H5Reader> reader;
-    std::vector<double> clearance;
-    std::vector<std::uint64_t> dims;
-    if (formats::H5Reader::Open(labels_path, &reader).ok() && reader->Exists("/diagnostics/planted_clearance_m") &&
-        reader->ReadFloat64("/diagnostics/planted_clearance_m", &clearance, &dims).ok() && clearance.size() == 4) {
-      for (int j = 0; j < 4; ++j) {
-        const double v = clearance[static_cast<std::size_t>(j)];
-        r.sole_offset_m[static_cast<std::size_t>(j)] = std::isfinite(v) ? v - r.floor_m : 0.0;
-      }
-    }
-  }
+  r.floor_m = features::FlatFloorHeight(clip.global, clip.skeleton, clip.profile);
+  r.contacts = std::move(labels->contacts);
+  r.gait = std::move(labels->gait);
+}
 
-  const std::string terrain_path = pipeline::TerrainPath(work, id);
-  if (!fs::exists(terrain_path)) {
-    if (variant != 0) {
-      return Status::Error(ErrorKind::kBadInput, terrain_path + ": no terrain file for clip '" + id +
-                                                     "', so only variant 0 (a flat floor "
-                                                     "estimate) exists; --variant " +
-                                                     std::to_string(variant) + " is out of range");
+// The sole offsets from the labels file's planted clearance (0 when it has none).
+void ReadSoleOffsets(const std::string& labels_path, RenderClip* r) {
+  std::unique_ptr<formats::H5Reader> reader;
+  std::vector<double> clearance;
+  std::vector<std::uint64_t> dims;
+  if (formats::H5Reader::Open(labels_path, &reader).ok() && reader->Exists("/diagnostics/planted_clearance_m") &&
+      reader->ReadFloat64("/diagnostics/planted_clearance_m", &clearance, &dims).ok() && clearance.size() == 4) {
+    for (int j = 0; j < 4; ++j) {
+      const double v = clearance[static_cast<std::size_t>(j)];
+      r->sole_offset_m[static_cast<std::size_t>(j)] = std::isfinite(v) ? v - r->floor_m : 0.0;
     }
-    r.terrain_mode = "floor";
-    r.feet_terrain_m.assign(static_cast<std::size_t>(frames) * 4, r.floor_m);
-    return r.Check();
   }
+}
+
+// The label of segment k in `variant`: its patch, placement, score and residuals.
+std::string SegmentLabel(const pipeline::ClipTerrain& terrain, std::size_t k, int variant) {
+  const pipeline::ClipTerrain::Segment& seg = terrain.segments[k];
+  const int sv = std::min(variant, std::max(seg.variants, 1) - 1);
+  std::string label;
+  if (k < terrain.variant_info.size() && static_cast<std::size_t>(sv) < terrain.variant_info[k].size()) {
+    const pipeline::ClipTerrain::VariantInfo& info = terrain.variant_info[k][static_cast<std::size_t>(sv)];
+    if (info.source < 0) {
+      label = "plane at " + Num(info.offset_y, 3) + " m";
+    } else {
+      const std::string name = static_cast<std::size_t>(info.source) < terrain.source_names.size()
+                                   ? BaseName(terrain.source_names[static_cast<std::size_t>(info.source)])
+                                   : "source " + std::to_string(info.source);
+      label = name + " at x " + Num(info.x, 2) + ", z " + Num(info.z, 2) + " m, yaw " +
+              Num(info.yaw * 180.0 / 3.14159265358979323846, 0) + "\u00b0, height offset " + Num(info.offset_y, 3) +
+              " m, score " + Num(std::sqrt(std::max(info.score, 0.0)) * 1000.0, 1) + " mm rms";
+    }
+    label += "; contact error after correction " + Num(info.contact_error_m * 1000.0, 1) +
+             " mm, deepest free foot below it " + Num(info.penetration_m * 1000.0, 1) + " mm";
+  } else {
+    label = seg.flat ? "flat" : "fitted";
+  }
+  if (sv != variant) label += " (has " + std::to_string(seg.variants) + ", shows its last)";
+  return label;
+}
+
+// Variant `variant` of the clip's terrain file: the heights under the feet, the map, the floor
+// and the segments.
+Status FillTerrain(const std::string& terrain_path, const std::string& id, int variant, RenderClip* out) {
+  RenderClip& r = *out;
+  const int frames = r.frames;
   pipeline::ClipTerrain terrain;
-  if (Status s = pipeline::ReadClipTerrain(terrain_path, &terrain); !s.ok()) {
-    return Status::Error(ErrorKind::kBadInput, s.message().find(terrain_path) == std::string::npos
-                                                   ? terrain_path + ": " + s.message()
-                                                   : s.message());
-  }
+  if (Status s = pipeline::ReadClipTerrain(terrain_path, &terrain); !s.ok()) return BadInputAt(terrain_path, s);
   const int V = std::max(terrain.variants, 1);
   if (variant < 0 || variant >= V) {
     return Status::Error(ErrorKind::kBadInput, terrain_path + ": --variant " + std::to_string(variant) +
@@ -213,29 +225,42 @@ Status LoadRenderClip(const formats::Config& config, const std::string& id, int 
     out_seg.begin = std::clamp(seg.row_begin, 0, frames);
     out_seg.end = std::clamp(seg.row_end, out_seg.begin, frames);
     out_seg.flat = seg.flat;
-    const int sv = std::min(variant, std::max(seg.variants, 1) - 1);
-    std::string label;
-    if (k < terrain.variant_info.size() && static_cast<std::size_t>(sv) < terrain.variant_info[k].size()) {
-      const pipeline::ClipTerrain::VariantInfo& info = terrain.variant_info[k][static_cast<std::size_t>(sv)];
-      if (info.source < 0) {
-        label = "plane at " + Num(info.offset_y, 3) + " m";
-      } else {
-        const std::string name = static_cast<std::size_t>(info.source) < terrain.source_names.size()
-                                     ? BaseName(terrain.source_names[static_cast<std::size_t>(info.source)])
-                                     : "source " + std::to_string(info.source);
-        label = name + " at x " + Num(info.x, 2) + ", z " + Num(info.z, 2) + " m, yaw " +
-                Num(info.yaw * 180.0 / 3.14159265358979323846, 0) + "\u00b0, height offset " + Num(info.offset_y, 3) +
-                " m, score " + Num(std::sqrt(std::max(info.score, 0.0)) * 1000.0, 1) + " mm rms";
-      }
-      label += "; contact error after correction " + Num(info.contact_error_m * 1000.0, 1) +
-               " mm, deepest free foot below it " + Num(info.penetration_m * 1000.0, 1) + " mm";
-    } else {
-      label = seg.flat ? "flat" : "fitted";
-    }
-    if (sv != variant) label += " (has " + std::to_string(seg.variants) + ", shows its last)";
-    out_seg.label = label;
+    out_seg.label = SegmentLabel(terrain, k, variant);
     r.segments.push_back(std::move(out_seg));
   }
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status LoadRenderClip(const formats::Config& config, const std::string& id, int variant, RenderClip* out) {
+  const std::string& work = config.output.work;
+  auto clip = std::make_unique<pipeline::CanonicalClip>();
+  pipeline::ClipLabels labels;
+  if (Status s = ReadClipAndLabels(work, id, clip.get(), &labels); !s.ok()) return s;
+  RenderClip& r = *out;
+  r = RenderClip{};
+  r.id = id;
+  r.source = clip->source;
+  r.clip_file = pipeline::ClipPath(work, id);
+  r.fps = clip->fps;
+  r.frames = clip->frames();
+  FillMotion(*clip, &labels, &r);
+  ReadSoleOffsets(pipeline::LabelsPath(work, id), &r);
+
+  const std::string terrain_path = pipeline::TerrainPath(work, id);
+  if (!std::filesystem::exists(terrain_path)) {
+    if (variant != 0) {
+      return Status::Error(ErrorKind::kBadInput, terrain_path + ": no terrain file for clip '" + id +
+                                                     "', so only variant 0 (a flat floor "
+                                                     "estimate) exists; --variant " +
+                                                     std::to_string(variant) + " is out of range");
+    }
+    r.terrain_mode = "floor";
+    r.feet_terrain_m.assign(static_cast<std::size_t>(r.frames) * 4, r.floor_m);
+    return r.Check();
+  }
+  if (Status s = FillTerrain(terrain_path, id, variant, &r); !s.ok()) return s;
   return r.Check();
 }
 
