@@ -317,18 +317,13 @@ std::string HtmlEscape(std::string_view text) {
   return out;
 }
 
-Status MakeHtmlReport(const std::string& dir, const HtmlReportOptions& options, HtmlReportResult* result) {
-  *result = HtmlReportResult{};
-  if (options.bins < 1) return Status::Error(ErrorKind::kConfig, "report: bins must be >= 1");
-  DatasetInfo info;
-  if (Status s = OpenDataset(dir, &info); !s.ok()) return s;
-  DatasetStatsOptions stats_options;
-  stats_options.split = options.split;
-  DatasetStats stats;
-  if (Status s = ComputeDatasetStats(info, stats_options, &stats); !s.ok()) return s;
+namespace {
 
-  // Second pass: the histograms of every block, over the range of its first-pass statistics.
-  std::vector<std::vector<Histogram>> hists(stats.sides.size());
+// Second pass: the histograms of every block, over the range of its first-pass statistics.
+Status ComputeHistograms(const DatasetInfo& info, const DatasetStats& stats, const HtmlReportOptions& options,
+                         std::vector<std::vector<Histogram>>* out) {
+  std::vector<std::vector<Histogram>>& hists = *out;
+  hists.assign(stats.sides.size(), {});
   for (std::size_t k = 0; k < stats.sides.size(); ++k) {
     const SideStats& side = stats.sides[k];
     for (const BlockStats& b : side.blocks) {
@@ -375,9 +370,13 @@ Status MakeHtmlReport(const std::string& dir, const HtmlReportOptions& options, 
     }
     return Status::Ok();
   });
-  if (!pass.ok()) return pass;
+  return pass;
+}
 
-  // report.json: the given one, the dataset's, else the work directory's (from the config).
+// report.json: the given one, the dataset's, else the work directory's (from the config). A
+// missing one is a warning, unless it was given.
+Status FindReportJson(const DatasetInfo& info, const HtmlReportOptions& options, json* out, HtmlReportResult* result) {
+  json& report = *out;
   std::vector<std::string> candidates;
   if (!options.report_json.empty()) {
     candidates.push_back(options.report_json);
@@ -388,7 +387,6 @@ Status MakeHtmlReport(const std::string& dir, const HtmlReportOptions& options, 
       candidates.push_back(config.output.work + "/report.json");
     }
   }
-  json report;
   for (const std::string& path : candidates) {
     std::string text;
     std::error_code ec;
@@ -410,10 +408,21 @@ Status MakeHtmlReport(const std::string& dir, const HtmlReportOptions& options, 
                                (candidates.size() > 1 ? " and " + candidates.back() : std::string()) +
                                "); the clip table is left out");
   }
-  const json clips_table = json::parse(info.clips_json, nullptr, false);
+  return Status::Ok();
+}
 
-  // The clip rows: report.json's clips in its order, then clips of the table it does not have.
+// The clip rows: report.json's clips in its order, then clips of the table it does not have;
+// with the clip counts of the table's splits and the skipped clips of the report. The rows point
+// into `report` and `clips_table`.
+struct ClipTable {
   std::vector<ClipRow> clips;
+  int train_clips = 0, val_clips = 0, skipped = 0;
+};
+void CollectClips(const json& report, const json& clips_table, ClipTable* table) {
+  std::vector<ClipRow>& clips = table->clips;
+  int& train_clips = table->train_clips;
+  int& val_clips = table->val_clips;
+  int& skipped = table->skipped;
   std::map<std::string, std::size_t> index;
   if (const json* list = formats::Field(report, "clips"); list != nullptr && list->is_array()) {
     for (const json& c : *list) {
@@ -423,7 +432,6 @@ Status MakeHtmlReport(const std::string& dir, const HtmlReportOptions& options, 
       clips.push_back({id, &c, nullptr});
     }
   }
-  int train_clips = 0, val_clips = 0;
   if (clips_table.is_array()) {
     for (const json& c : clips_table) {
       const std::string id = StringOr(formats::Field(c, "name"), "");
@@ -439,16 +447,19 @@ Status MakeHtmlReport(const std::string& dir, const HtmlReportOptions& options, 
       }
     }
   }
-  int skipped = 0;
   for (const ClipRow& c : clips) {
     if (c.report != nullptr && StringOr(formats::Field(*c.report, "status"), "ok") != "ok") ++skipped;
   }
+}
 
-  // Renders: <clip id>.svg first (clip order), then the other SVGs, by name.
-  struct Render {
-    std::string path, caption;
-  };
-  std::vector<Render> renders;
+struct Render {
+  std::string path, caption;
+};
+
+// Renders: <clip id>.svg first (clip order), then the other SVGs, by name; at most max_renders.
+Status FindRenders(const HtmlReportOptions& options, const std::vector<ClipRow>& clips, std::vector<Render>* out,
+                   HtmlReportResult* result) {
+  std::vector<Render>& renders = *out;
   if (!options.renders_dir.empty()) {
     std::error_code ec;
     if (!fs::is_directory(options.renders_dir, ec)) {
@@ -479,18 +490,24 @@ Status MakeHtmlReport(const std::string& dir, const HtmlReportOptions& options, 
       renders.resize(static_cast<std::size_t>(std::max(0, options.max_renders)));
     }
   }
+  return Status::Ok();
+}
 
-  // ---- the page ----
-  std::string h;
-  h.reserve(1 << 20);
+// The page's head, title and warnings.
+void PageHead(const DatasetInfo& info, const HtmlReportResult& result, std::string* out) {
+  std::string& h = *out;
   h += "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n";
   h += "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n";
   h += "<title>mocapforge report: " + HtmlEscape(info.dir) + "</title>\n<style>" + kCss + "</style>\n</head>\n<body>\n<main>\n";
   h += "<h1>mocapforge dataset report</h1>\n<p class=\"sub\">" + HtmlEscape(info.dir) + " &middot; layout <b>" +
        HtmlEscape(info.layout.name) + "</b> &middot; written by mocapforge " + HtmlEscape(info.version) + "</p>\n";
-  for (const std::string& w : result->warnings) h += "<p class=\"warn\">" + HtmlEscape(w) + "</p>\n";
+  for (const std::string& w : result.warnings) h += "<p class=\"warn\">" + HtmlEscape(w) + "</p>\n";
+}
 
-  // Summary.
+void SummarySection(const DatasetInfo& info, const DatasetStats& stats, const ClipTable& table,
+                    const HtmlReportOptions& options, const HtmlReportResult& result, std::string* out) {
+  std::string& h = *out;
+  const int train_clips = table.train_clips, val_clips = table.val_clips, skipped = table.skipped;
   h += "<h2 id=\"summary\">Summary</h2>\n<table class=\"kv\">\n";
   auto kv = [&h](const std::string& key, const std::string& value_html) {
     h += "<tr><td>" + HtmlEscape(key) + "</td><td>" + value_html + "</td></tr>\n";
@@ -509,11 +526,14 @@ Status MakeHtmlReport(const std::string& dir, const HtmlReportOptions& options, 
                    (info.layout.has_phase ? ", P (phase)" : ""));
   kv("statistics below", std::string("the ") + SplitSelectionName(options.split) + " split, " + Int(stats.rows) +
                              " rows, normalised values as stored in the shards");
-  if (!result->report_json.empty()) kv("clip report", "<code>" + HtmlEscape(result->report_json) + "</code>");
+  if (!result.report_json.empty()) kv("clip report", "<code>" + HtmlEscape(result.report_json) + "</code>");
   for (const std::string& m : info.manifests) kv("manifest", "<code>" + HtmlEscape(m) + "</code>");
   h += "</table>\n";
+}
 
-  // pipeline::Stage summaries from report.json.
+// pipeline::Stage summaries from report.json.
+void StagesSection(const json& report, std::string* out) {
+  std::string& h = *out;
   if (const json* stages = formats::Field(report, "stages"); stages != nullptr && stages->is_object() && !stages->empty()) {
     h += "<h2 id=\"stages\">Stages</h2>\n<table>\n<tr><th>stage</th><th>summary</th></tr>\n";
     for (const auto& [name, summary] : stages->items()) {
@@ -529,8 +549,11 @@ Status MakeHtmlReport(const std::string& dir, const HtmlReportOptions& options, 
     }
     h += "</table>\n";
   }
+}
 
-  // Layout with statistics.
+// Layout with statistics.
+void BlocksSection(const DatasetStats& stats, const HtmlReportOptions& options, std::string* out) {
+  std::string& h = *out;
   h += "<h2 id=\"layout\">Blocks</h2>\n<p class=\"small\">Statistics of the normalised values of the " +
        std::string(SplitSelectionName(options.split)) +
        " split (<code>(x - mean) / std</code> with <code>/norm</code>); std is the pooled std of all the block's "
@@ -557,8 +580,11 @@ Status MakeHtmlReport(const std::string& dir, const HtmlReportOptions& options, 
     }
   }
   h += "</table>\n";
+}
 
-  // Histograms.
+void HistogramsSection(const DatasetStats& stats, const std::vector<std::vector<Histogram>>& hists,
+                       const HtmlReportOptions& options, std::string* out, HtmlReportResult* result) {
+  std::string& h = *out;
   h += "<h2 id=\"histograms\">Histograms</h2>\n<p class=\"small\">" + std::to_string(options.bins) +
        " bins of the values of the block's columns, pooled (its zero-std columns left out: they are constant), "
        "over mean &#177; 4 std within [min, max]; bar heights are linear in the count.</p>\n";
@@ -585,8 +611,82 @@ Status MakeHtmlReport(const std::string& dir, const HtmlReportOptions& options, 
     }
     h += "</div>\n";
   }
+}
 
-  // Clips.
+// One row of the clip table.
+std::string ClipRowHtml(const ClipRow& c, int n) {
+  static const json kEmpty = json::object();
+  const json& r = c.report != nullptr ? *c.report : kEmpty;
+  const json& t = c.table != nullptr ? *c.table : kEmpty;
+  const std::string status = c.report != nullptr ? StringOr(formats::Field(r, "status"), "ok") : "not in report.json";
+  const json* ingest = formats::Field(r, "ingest");
+  const json* labels = formats::Field(r, "labels");
+  const json* features_fields = formats::Field(r, "features");
+  const json* terrain = formats::Field(r, "terrain");
+  const json* split_field = formats::Field(t, "split");
+  const std::string split = split_field != nullptr && split_field->is_string()
+                                ? HtmlEscape(split_field->get<std::string>())
+                                : std::string(status == "ok" ? "?" : "&ndash;");
+  std::string frames = "&ndash;";
+  if (ingest != nullptr && formats::Field(*ingest, "frames") != nullptr) {
+    frames = ScalarText(*formats::Field(*ingest, "frames"));
+    if (const json* fps = formats::Field(*ingest, "fps"); fps != nullptr && fps->is_number()) {
+      frames += " <span class=\"small\">@" + Num(fps->get<double>()) + "</span>";
+    }
+  } else if (const json* f = formats::Field(t, "frames"); f != nullptr) {
+    frames = ScalarText(*f);
+  }
+  std::string rows = "&ndash;";
+  if (features_fields != nullptr && formats::Field(*features_fields, "rows") != nullptr) {
+    rows = ScalarText(*formats::Field(*features_fields, "rows"));
+  }
+  std::string duty[4] = {"&ndash;", "&ndash;", "&ndash;", "&ndash;"};
+  const char* feet[4] = {"left_heel", "left_toe", "right_heel", "right_toe"};
+  std::string gait = "&ndash;";
+  if (labels != nullptr) {
+    if (const json* d = formats::Field(*labels, "duty_factor"); d != nullptr) {
+      for (int f = 0; f < 4; ++f) {
+        if (const json* v = formats::Field(*d, feet[f]); v != nullptr && v->is_number()) duty[f] = Fixed(v->get<double>(), 2);
+      }
+    }
+    if (const json* g = formats::Field(*labels, "gait_share"); g != nullptr && g->is_object()) {
+      gait = GaitBar(g) + "<br><span class=\"small\">" + GaitText(g);
+      if (const json* src = formats::Field(*labels, "gait_source"); src != nullptr) gait += " (" + ScalarText(*src) + ")";
+      gait += "</span>";
+    }
+  }
+  std::string terrain_text = "&ndash;";
+  if (terrain != nullptr && terrain->is_object()) {
+    terrain_text = TerrainText(*terrain);
+  } else if (status == "ok") {
+    terrain_text = "flat";
+  }
+  std::string notes;
+  if (const json* reason = formats::Field(r, "reason"); reason != nullptr && reason->is_string()) {
+    notes += HtmlEscape(reason->get<std::string>());
+  }
+  auto add_warnings = [&notes](const json* w) {
+    if (w == nullptr || !w->is_array()) return;
+    for (const json& e : *w) notes += (notes.empty() ? "" : "<br>") + ScalarText(e);
+  };
+  add_warnings(formats::Field(r, "warnings"));
+  for (const json* stage : {ingest, labels, features_fields, terrain}) {
+    if (stage != nullptr) add_warnings(formats::Field(*stage, "warnings"));
+  }
+  if (const json* m = formats::Field(t, "mirrored"); m != nullptr && m->is_boolean() && m->get<bool>()) {
+    notes += std::string(notes.empty() ? "" : "<br>") + "mirror image";
+  }
+  std::string h = std::string("<tr") + (status == "ok" ? "" : " class=\"skipped\"") + "><td class=\"n\">" + Int(n) +
+       "</td><td>" + HtmlEscape(c.id) + "</td><td>" + split + "</td><td class=\"" +
+       (status == "ok" ? "status-ok" : "status-skipped") + "\">" + HtmlEscape(status) + "</td><td class=\"n\">" +
+       frames + "</td><td class=\"n\">" + rows + "</td>";
+  for (const std::string& d : duty) h += "<td class=\"n\">" + d + "</td>";
+  h += "<td>" + gait + "</td><td>" + terrain_text + "</td><td>" + notes + "</td></tr>\n";
+  return h;
+}
+
+void ClipsSection(const std::vector<ClipRow>& clips, std::string* out, HtmlReportResult* result) {
+  std::string& h = *out;
   h += "<h2 id=\"clips\">Clips</h2>\n";
   if (clips.empty()) {
     h += "<p class=\"small\">No clip information (no report.json and no clips table).</p>\n";
@@ -601,79 +701,16 @@ Status MakeHtmlReport(const std::string& dir, const HtmlReportOptions& options, 
          "<th class=\"n\">R toe</th><th>gait</th><th>terrain fit</th><th>notes</th></tr>\n";
     int n = 0;
     for (const ClipRow& c : clips) {
-      static const json kEmpty = json::object();
-      const json& r = c.report != nullptr ? *c.report : kEmpty;
-      const json& t = c.table != nullptr ? *c.table : kEmpty;
-      const std::string status = c.report != nullptr ? StringOr(formats::Field(r, "status"), "ok") : "not in report.json";
-      const json* ingest = formats::Field(r, "ingest");
-      const json* labels = formats::Field(r, "labels");
-      const json* features_fields = formats::Field(r, "features");
-      const json* terrain = formats::Field(r, "terrain");
-      const json* split_field = formats::Field(t, "split");
-      const std::string split = split_field != nullptr && split_field->is_string()
-                                    ? HtmlEscape(split_field->get<std::string>())
-                                    : std::string(status == "ok" ? "?" : "&ndash;");
-      std::string frames = "&ndash;";
-      if (ingest != nullptr && formats::Field(*ingest, "frames") != nullptr) {
-        frames = ScalarText(*formats::Field(*ingest, "frames"));
-        if (const json* fps = formats::Field(*ingest, "fps"); fps != nullptr && fps->is_number()) {
-          frames += " <span class=\"small\">@" + Num(fps->get<double>()) + "</span>";
-        }
-      } else if (const json* f = formats::Field(t, "frames"); f != nullptr) {
-        frames = ScalarText(*f);
-      }
-      std::string rows = "&ndash;";
-      if (features_fields != nullptr && formats::Field(*features_fields, "rows") != nullptr) {
-        rows = ScalarText(*formats::Field(*features_fields, "rows"));
-      }
-      std::string duty[4] = {"&ndash;", "&ndash;", "&ndash;", "&ndash;"};
-      const char* feet[4] = {"left_heel", "left_toe", "right_heel", "right_toe"};
-      std::string gait = "&ndash;";
-      if (labels != nullptr) {
-        if (const json* d = formats::Field(*labels, "duty_factor"); d != nullptr) {
-          for (int f = 0; f < 4; ++f) {
-            if (const json* v = formats::Field(*d, feet[f]); v != nullptr && v->is_number()) duty[f] = Fixed(v->get<double>(), 2);
-          }
-        }
-        if (const json* g = formats::Field(*labels, "gait_share"); g != nullptr && g->is_object()) {
-          gait = GaitBar(g) + "<br><span class=\"small\">" + GaitText(g);
-          if (const json* src = formats::Field(*labels, "gait_source"); src != nullptr) gait += " (" + ScalarText(*src) + ")";
-          gait += "</span>";
-        }
-      }
-      std::string terrain_text = "&ndash;";
-      if (terrain != nullptr && terrain->is_object()) {
-        terrain_text = TerrainText(*terrain);
-      } else if (status == "ok") {
-        terrain_text = "flat";
-      }
-      std::string notes;
-      if (const json* reason = formats::Field(r, "reason"); reason != nullptr && reason->is_string()) {
-        notes += HtmlEscape(reason->get<std::string>());
-      }
-      auto add_warnings = [&notes](const json* w) {
-        if (w == nullptr || !w->is_array()) return;
-        for (const json& e : *w) notes += (notes.empty() ? "" : "<br>") + ScalarText(e);
-      };
-      add_warnings(formats::Field(r, "warnings"));
-      for (const json* stage : {ingest, labels, features_fields, terrain}) {
-        if (stage != nullptr) add_warnings(formats::Field(*stage, "warnings"));
-      }
-      if (const json* m = formats::Field(t, "mirrored"); m != nullptr && m->is_boolean() && m->get<bool>()) {
-        notes += std::string(notes.empty() ? "" : "<br>") + "mirror image";
-      }
-      h += std::string("<tr") + (status == "ok" ? "" : " class=\"skipped\"") + "><td class=\"n\">" + Int(++n) +
-           "</td><td>" + HtmlEscape(c.id) + "</td><td>" + split + "</td><td class=\"" +
-           (status == "ok" ? "status-ok" : "status-skipped") + "\">" + HtmlEscape(status) + "</td><td class=\"n\">" +
-           frames + "</td><td class=\"n\">" + rows + "</td>";
-      for (const std::string& d : duty) h += "<td class=\"n\">" + d + "</td>";
-      h += "<td>" + gait + "</td><td>" + terrain_text + "</td><td>" + notes + "</td></tr>\n";
+      h += ClipRowHtml(c, ++n);
       ++result->clips;
     }
     h += "</table>\n";
   }
+}
 
-  // Renders.
+// Renders, embedded as data: URIs.
+void RendersSection(const std::vector<Render>& renders, std::string* out, HtmlReportResult* result) {
+  std::string& h = *out;
   if (!renders.empty()) {
     h += "<h2 id=\"renders\">Renders</h2>\n";
     for (const Render& r : renders) {
@@ -691,6 +728,38 @@ Status MakeHtmlReport(const std::string& dir, const HtmlReportOptions& options, 
       ++result->renders;
     }
   }
+}
+
+}  // namespace
+
+Status MakeHtmlReport(const std::string& dir, const HtmlReportOptions& options, HtmlReportResult* result) {
+  *result = HtmlReportResult{};
+  if (options.bins < 1) return Status::Error(ErrorKind::kConfig, "report: bins must be >= 1");
+  DatasetInfo info;
+  if (Status s = OpenDataset(dir, &info); !s.ok()) return s;
+  DatasetStatsOptions stats_options;
+  stats_options.split = options.split;
+  DatasetStats stats;
+  if (Status s = ComputeDatasetStats(info, stats_options, &stats); !s.ok()) return s;
+  std::vector<std::vector<Histogram>> hists;
+  if (Status s = ComputeHistograms(info, stats, options, &hists); !s.ok()) return s;
+  json report;
+  if (Status s = FindReportJson(info, options, &report, result); !s.ok()) return s;
+  const json clips_table = json::parse(info.clips_json, nullptr, false);
+  ClipTable table;  // points into report and clips_table
+  CollectClips(report, clips_table, &table);
+  std::vector<Render> renders;
+  if (Status s = FindRenders(options, table.clips, &renders, result); !s.ok()) return s;
+
+  std::string h;
+  h.reserve(1 << 20);
+  PageHead(info, *result, &h);
+  SummarySection(info, stats, table, options, *result, &h);
+  StagesSection(report, &h);
+  BlocksSection(stats, options, &h);
+  HistogramsSection(stats, hists, options, &h, result);
+  ClipsSection(table.clips, &h, result);
+  RendersSection(renders, &h, result);
   h += "</main>\n</body>\n</html>\n";
   result->html = std::move(h);
   return Status::Ok();
