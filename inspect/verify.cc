@@ -325,92 +325,111 @@ class Verifier {
     have_stats_ = true;
   }
 
-  void CheckShard(const pipeline::ShardInfo& entry) {
-    const std::string path = PathOf(entry.name);
-    std::error_code ec;
-    if (!fs::is_regular_file(path, ec)) return;  // reported by CheckFiles
-    std::unique_ptr<formats::H5Reader> r;
-    if (Status st = formats::H5Reader::Open(path, &r); !st.ok()) {
-      Problem(path, "cannot be opened as HDF5: " + st.message());
-      return;
-    }
-    // Root attributes.
-    std::string format, layout_text, clips_text, config_text, version;
+  // The root attributes format, format_version, config and version.
+  void CheckRootAttributes(const std::string& path, const formats::H5Reader& r) {
+    std::string format, config_text, version;
     std::vector<std::int32_t> format_version;
-    if (!r->GetAttribute("/", "format", &format).ok() || format != "mocapforge-shard") {
+    if (!r.GetAttribute("/", "format", &format).ok() || format != "mocapforge-shard") {
       Problem(path, "attribute format is '" + format + "', expected 'mocapforge-shard'");
     }
-    if (!r->GetAttribute("/", "format_version", &format_version).ok() || format_version.size() != 1 ||
+    if (!r.GetAttribute("/", "format_version", &format_version).ok() || format_version.size() != 1 ||
         format_version[0] != pipeline::kShardFormatVersion) {
       Problem(path, "attribute format_version is missing or not " + std::to_string(pipeline::kShardFormatVersion));
     }
-    if (!r->GetAttribute("/", "config", &config_text).ok() || config_text.empty()) {
+    if (!r.GetAttribute("/", "config", &config_text).ok() || config_text.empty()) {
       Problem(path, "attribute config (the effective config TOML) is missing or empty");
     }
-    if (!r->GetAttribute("/", "version", &version).ok() || version.empty()) {
+    if (!r.GetAttribute("/", "version", &version).ok() || version.empty()) {
       Problem(path, "attribute version is missing or empty");
     }
-    LayoutInfo layout;
-    bool layout_ok = false;
-    if (!r->GetAttribute("/", "layout", &layout_text).ok()) {
-      Problem(path, "attribute layout is missing");
-    } else if (std::string e = ParseLayout(layout_text, &layout); !e.empty()) {
-      Problem(path, "attribute layout " + e);
-    } else {
-      layout_ok = true;
-      if (manifest_x_dim_ >= 0 && (layout.x_dim != manifest_x_dim_ || layout.y_dim != manifest_y_dim_)) {
-        Problem(path, "layout has x_dim " + std::to_string(layout.x_dim) + ", y_dim " + std::to_string(layout.y_dim) +
-                          "; the manifest says " + std::to_string(manifest_x_dim_) + ", " + std::to_string(manifest_y_dim_));
-      }
-      if (!manifest_layout_name_.empty() && layout.name != manifest_layout_name_) {
-        Problem(path, "layout is '" + layout.name + "', the manifest says '" + manifest_layout_name_ + "'");
-      }
-      if (first_layout_.empty()) {
-        first_layout_ = layout_text;
-        first_layout_shard_ = entry.name;
-        if (have_stats_ && json::parse(stats_.layout_json, nullptr, false) != json::parse(layout_text, nullptr, false)) {
-          Problem(stats_path_, "its layout attribute differs from " + entry.name + "'s");
-        }
-      } else if (layout_text != first_layout_) {
-        Problem(path, "layout differs from " + first_layout_shard_ + "'s (one dataset has one layout)");
-      }
-    }
-    std::vector<ClipInfo> clips;
-    bool clips_ok = false;
-    if (!r->GetAttribute("/", "clips", &clips_text).ok()) {
-      Problem(path, "attribute clips is missing");
-    } else if (std::string e = ParseClips(clips_text, &clips); !e.empty()) {
-      Problem(path, "attribute clips " + e);
-    } else {
-      clips_ok = true;
-      if (first_clips_.empty()) {
-        first_clips_ = clips_text;
-        first_clips_shard_ = entry.name;
-        clips_ = clips;
-      } else if (clips_text != first_clips_) {
-        Problem(path, "clips table differs from " + first_clips_shard_ + "'s");
-      }
-    }
+  }
 
-    // Shapes.
-    const std::int64_t rows_expected = entry.rows;
-    std::int64_t n = -1;  // the shard's rows, from /X
-    auto shape_of = [&](const std::string& name, std::vector<std::uint64_t>* dims) {
-      if (!r->Exists(name)) {
-        Problem(path, "dataset " + name + " is missing");
-        return false;
+  // The layout attribute, against the manifest and the other shards; false when it is unusable.
+  bool CheckLayoutAttribute(const std::string& path, const pipeline::ShardInfo& entry, const formats::H5Reader& r,
+                            LayoutInfo* layout) {
+    std::string layout_text;
+    if (!r.GetAttribute("/", "layout", &layout_text).ok()) {
+      Problem(path, "attribute layout is missing");
+      return false;
+    }
+    if (std::string e = ParseLayout(layout_text, layout); !e.empty()) {
+      Problem(path, "attribute layout " + e);
+      return false;
+    }
+    if (manifest_x_dim_ >= 0 && (layout->x_dim != manifest_x_dim_ || layout->y_dim != manifest_y_dim_)) {
+      Problem(path, "layout has x_dim " + std::to_string(layout->x_dim) + ", y_dim " + std::to_string(layout->y_dim) +
+                        "; the manifest says " + std::to_string(manifest_x_dim_) + ", " + std::to_string(manifest_y_dim_));
+    }
+    if (!manifest_layout_name_.empty() && layout->name != manifest_layout_name_) {
+      Problem(path, "layout is '" + layout->name + "', the manifest says '" + manifest_layout_name_ + "'");
+    }
+    if (first_layout_.empty()) {
+      first_layout_ = layout_text;
+      first_layout_shard_ = entry.name;
+      if (have_stats_ && json::parse(stats_.layout_json, nullptr, false) != json::parse(layout_text, nullptr, false)) {
+        Problem(stats_path_, "its layout attribute differs from " + entry.name + "'s");
       }
-      if (Status st = r->Shape(name, dims); !st.ok()) {
-        Problem(path, "dataset " + name + ": " + st.message());
-        return false;
-      }
-      return true;
-    };
-    std::vector<std::uint64_t> dims;
-    const std::int64_t x_dim = layout_ok ? layout.x_dim : manifest_x_dim_;
-    const std::int64_t y_dim = layout_ok ? layout.y_dim : manifest_y_dim_;
+    } else if (layout_text != first_layout_) {
+      Problem(path, "layout differs from " + first_layout_shard_ + "'s (one dataset has one layout)");
+    }
+    return true;
+  }
+
+  // The clips table attribute, against the other shards'; false when it is unusable.
+  bool CheckClipsAttribute(const std::string& path, const pipeline::ShardInfo& entry, const formats::H5Reader& r,
+                           std::vector<ClipInfo>* clips) {
+    std::string clips_text;
+    if (!r.GetAttribute("/", "clips", &clips_text).ok()) {
+      Problem(path, "attribute clips is missing");
+      return false;
+    }
+    if (std::string e = ParseClips(clips_text, clips); !e.empty()) {
+      Problem(path, "attribute clips " + e);
+      return false;
+    }
+    if (first_clips_.empty()) {
+      first_clips_ = clips_text;
+      first_clips_shard_ = entry.name;
+      clips_ = *clips;
+    } else if (clips_text != first_clips_) {
+      Problem(path, "clips table differs from " + first_clips_shard_ + "'s");
+    }
+    return true;
+  }
+
+  // Whether dataset `name` exists and has a shape (*dims); else a problem.
+  bool ShapeOf(const std::string& path, const formats::H5Reader& r, const std::string& name,
+               std::vector<std::uint64_t>* dims) {
+    if (!r.Exists(name)) {
+      Problem(path, "dataset " + name + " is missing");
+      return false;
+    }
+    if (Status st = r.Shape(name, dims); !st.ok()) {
+      Problem(path, "dataset " + name + ": " + st.message());
+      return false;
+    }
+    return true;
+  }
+
+  // Which of a shard's datasets have the expected shape.
+  struct ShardShapes {
+    std::int64_t n = -1;  // the shard's rows, from /X (else the manifest's)
+    std::int64_t x_dim = -1, y_dim = -1;
     bool x_ok = false, y_ok = false, p_ok = false;
-    if (shape_of("/X", &dims)) {
+    std::map<std::string, bool> per_row_ok;
+  };
+
+  ShardShapes CheckShapes(const std::string& path, const pipeline::ShardInfo& entry, const formats::H5Reader& r,
+                          const LayoutInfo* layout) {
+    ShardShapes out;
+    const bool layout_ok = layout != nullptr;
+    const std::int64_t rows_expected = entry.rows;
+    std::int64_t& n = out.n;
+    std::vector<std::uint64_t> dims;
+    const std::int64_t x_dim = out.x_dim = layout_ok ? layout->x_dim : manifest_x_dim_;
+    const std::int64_t y_dim = out.y_dim = layout_ok ? layout->y_dim : manifest_y_dim_;
+    bool &x_ok = out.x_ok, &y_ok = out.y_ok, &p_ok = out.p_ok;
+    if (ShapeOf(path, r, "/X", &dims)) {
       if (dims.size() != 2 || (x_dim >= 0 && dims[1] != static_cast<std::uint64_t>(x_dim))) {
         Problem(path, "/X has shape " + Shape(dims) + ", expected [N," + std::to_string(x_dim) + "]");
       } else {
@@ -423,7 +442,7 @@ class Verifier {
     }
     if (n < 0) n = rows_expected;
     const std::string nn = std::to_string(n);
-    if (shape_of("/Y", &dims)) {
+    if (ShapeOf(path, r, "/Y", &dims)) {
       if (dims.size() != 2 || static_cast<std::int64_t>(dims[0]) != n ||
           (y_dim >= 0 && dims[1] != static_cast<std::uint64_t>(y_dim))) {
         Problem(path, "/Y has shape " + Shape(dims) + ", expected [" + nn + "," + std::to_string(y_dim) + "]");
@@ -431,28 +450,33 @@ class Verifier {
         y_ok = true;
       }
     }
-    if (layout_ok && layout.has_phase) {
-      if (shape_of("/P", &dims)) {
+    if (layout_ok && layout->has_phase) {
+      if (ShapeOf(path, r, "/P", &dims)) {
         if (dims.size() != 1 || static_cast<std::int64_t>(dims[0]) != n) {
           Problem(path, "/P has shape " + Shape(dims) + ", expected [" + nn + "]");
         } else {
           p_ok = true;
         }
       }
-    } else if (layout_ok && r->Exists("/P")) {
+    } else if (layout_ok && r.Exists("/P")) {
       Problem(path, "/P is present but the layout has no phase (has_phase false)");
     }
-    std::map<std::string, bool> per_row_ok;
+    std::map<std::string, bool>& per_row_ok = out.per_row_ok;
     for (const char* name : {"/clip", "/frame", "/mirrored", "/gait", "/terrain"}) {
       per_row_ok[name] = false;
-      if (!shape_of(name, &dims)) continue;
+      if (!ShapeOf(path, r, name, &dims)) continue;
       if (dims.size() != 1 || static_cast<std::int64_t>(dims[0]) != n) {
         Problem(path, std::string(name) + " has shape " + Shape(dims) + ", expected [" + nn + "]");
       } else {
         per_row_ok[name] = true;
       }
     }
-    // /norm against stats.h5, bit for bit.
+    return out;
+  }
+
+  // /norm against stats.h5, bit for bit.
+  void CheckNorm(const std::string& path, const formats::H5Reader& r, std::int64_t x_dim, std::int64_t y_dim) {
+    std::vector<std::uint64_t> dims;
     struct NormSide {
       const char* mean;
       const char* std;
@@ -467,13 +491,13 @@ class Verifier {
     for (const NormSide& side : sides) {
       for (const bool is_std : {false, true}) {
         const std::string name = is_std ? side.std : side.mean;
-        if (!shape_of(name, &dims)) continue;
+        if (!ShapeOf(path, r, name, &dims)) continue;
         if (dims.size() != 1 || (side.dim >= 0 && dims[0] != static_cast<std::uint64_t>(side.dim))) {
           Problem(path, name + " has shape " + Shape(dims) + ", expected [" + std::to_string(side.dim) + "]");
           continue;
         }
         std::vector<float> values;
-        if (Status st = r->ReadFloat32(name, &values, &dims); !st.ok()) {
+        if (Status st = r.ReadFloat32(name, &values, &dims); !st.ok()) {
           Problem(path, "dataset " + name + ": " + st.message());
           continue;
         }
@@ -502,41 +526,43 @@ class Verifier {
         }
       }
     }
+  }
 
-    // Values: no NaN or Inf in X, Y, P.
-    auto finite = [&](const std::string& name, const std::vector<BlockInfo>* blocks) {
-      std::vector<float> values;
-      if (Status st = r->ReadFloat32(name, &values, &dims); !st.ok()) {
-        Problem(path, "dataset " + name + ": " + st.message());
-        return;
+  // No NaN or Inf in dataset `name` (X, Y or P); `blocks` name the column's block.
+  void CheckFinite(const std::string& path, const formats::H5Reader& r, const std::string& name,
+                   const std::vector<BlockInfo>* blocks) {
+    std::vector<std::uint64_t> dims;
+    std::vector<float> values;
+    if (Status st = r.ReadFloat32(name, &values, &dims); !st.ok()) {
+      Problem(path, "dataset " + name + ": " + st.message());
+      return;
+    }
+    const std::size_t width = dims.size() == 2 ? static_cast<std::size_t>(dims[1]) : 1;
+    std::size_t bad = 0, first = 0;
+    for (std::size_t i = 0; i < values.size(); ++i) {
+      if (!std::isfinite(values[i]) && bad++ == 0) first = i;
+    }
+    if (bad > 0) {
+      std::string at = "row " + std::to_string(first / width);
+      if (dims.size() == 2) {
+        const int column = static_cast<int>(first % width);
+        at += ", column " + std::to_string(column);
+        if (blocks != nullptr) at += " (block " + BlockOf(*blocks, column) + ")";
       }
-      const std::size_t width = dims.size() == 2 ? static_cast<std::size_t>(dims[1]) : 1;
-      std::size_t bad = 0, first = 0;
-      for (std::size_t i = 0; i < values.size(); ++i) {
-        if (!std::isfinite(values[i]) && bad++ == 0) first = i;
-      }
-      if (bad > 0) {
-        std::string at = "row " + std::to_string(first / width);
-        if (dims.size() == 2) {
-          const int column = static_cast<int>(first % width);
-          at += ", column " + std::to_string(column);
-          if (blocks != nullptr) at += " (block " + BlockOf(*blocks, column) + ")";
-        }
-        Problem(path, name + " has " + std::to_string(bad) + " NaN or Inf value" + (bad == 1 ? "" : "s") +
-                          ", first at " + at);
-      }
-    };
-    if (x_ok) finite("/X", layout_ok ? &layout.x : nullptr);
-    if (y_ok) finite("/Y", layout_ok ? &layout.y : nullptr);
-    if (p_ok) finite("/P", nullptr);
+      Problem(path, name + " has " + std::to_string(bad) + " NaN or Inf value" + (bad == 1 ? "" : "s") +
+                        ", first at " + at);
+    }
+  }
 
-    // Per-row columns against the clips table.
-    if (!clips_ok) return;
+  // The per-row columns /clip, /frame and /mirrored against the clips table.
+  void CheckRowColumns(const std::string& path, const pipeline::ShardInfo& entry, const formats::H5Reader& r,
+                       const std::vector<ClipInfo>& clips, std::map<std::string, bool>& per_row_ok) {
+    std::vector<std::uint64_t> dims;
     std::vector<std::uint32_t> clip, frame;
-    std::vector<std::uint8_t> mirrored, gait;
-    if (per_row_ok["/clip"] && r->ReadUInt32("/clip", &clip, &dims).ok()) {
-      if (per_row_ok["/frame"] && !r->ReadUInt32("/frame", &frame, &dims).ok()) frame.clear();
-      if (per_row_ok["/mirrored"] && !r->ReadUInt8("/mirrored", &mirrored, &dims).ok()) mirrored.clear();
+    std::vector<std::uint8_t> mirrored;
+    if (per_row_ok["/clip"] && r.ReadUInt32("/clip", &clip, &dims).ok()) {
+      if (per_row_ok["/frame"] && !r.ReadUInt32("/frame", &frame, &dims).ok()) frame.clear();
+      if (per_row_ok["/mirrored"] && !r.ReadUInt8("/mirrored", &mirrored, &dims).ok()) mirrored.clear();
       std::size_t out_of_range = 0, wrong_split = 0, wrong_mirror = 0, bad_frame = 0;
       std::size_t first_range = 0, first_split = 0, first_mirror = 0, first_frame = 0;
       for (std::size_t i = 0; i < clip.size(); ++i) {
@@ -570,7 +596,13 @@ class Verifier {
                           std::to_string(clips[clip[first_frame]].frames) + ")");
       }
     }
-    if (per_row_ok["/gait"] && r->ReadUInt8("/gait", &gait, &dims).ok()) {
+  }
+
+  // /gait holds gait classes.
+  void CheckGait(const std::string& path, const formats::H5Reader& r, std::map<std::string, bool>& per_row_ok) {
+    std::vector<std::uint64_t> dims;
+    std::vector<std::uint8_t> gait;
+    if (per_row_ok["/gait"] && r.ReadUInt8("/gait", &gait, &dims).ok()) {
       for (std::size_t i = 0; i < gait.size(); ++i) {
         if (gait[i] >= features::kGaitClasses) {
           Problem(path, "/gait: row " + std::to_string(i) + " has class " + std::to_string(gait[i]) + ", expected 0.." +
@@ -579,6 +611,30 @@ class Verifier {
         }
       }
     }
+  }
+
+  void CheckShard(const pipeline::ShardInfo& entry) {
+    const std::string path = PathOf(entry.name);
+    std::error_code ec;
+    if (!fs::is_regular_file(path, ec)) return;  // reported by CheckFiles
+    std::unique_ptr<formats::H5Reader> r;
+    if (Status st = formats::H5Reader::Open(path, &r); !st.ok()) {
+      Problem(path, "cannot be opened as HDF5: " + st.message());
+      return;
+    }
+    CheckRootAttributes(path, *r);
+    LayoutInfo layout;
+    const bool layout_ok = CheckLayoutAttribute(path, entry, *r, &layout);
+    std::vector<ClipInfo> clips;
+    const bool clips_ok = CheckClipsAttribute(path, entry, *r, &clips);
+    ShardShapes shapes = CheckShapes(path, entry, *r, layout_ok ? &layout : nullptr);
+    CheckNorm(path, *r, shapes.x_dim, shapes.y_dim);
+    if (shapes.x_ok) CheckFinite(path, *r, "/X", layout_ok ? &layout.x : nullptr);
+    if (shapes.y_ok) CheckFinite(path, *r, "/Y", layout_ok ? &layout.y : nullptr);
+    if (shapes.p_ok) CheckFinite(path, *r, "/P", nullptr);
+    if (!clips_ok) return;
+    CheckRowColumns(path, entry, *r, clips, shapes.per_row_ok);
+    CheckGait(path, *r, shapes.per_row_ok);
   }
 
   // Train and validation are split by clip: a clip's rows are in one split, and a mirror is in
