@@ -15,6 +15,7 @@ add_executable(mocapforge
   command_render.cc
   command_terrain.cc
   stage_log.cc
+  output.cc
 )
 target_link_libraries(mocapforge PRIVATE mocapforge_inspect CLI11::CLI11 nlohmann_json::nlohmann_json)
 set_target_properties(mocapforge PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

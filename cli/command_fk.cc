@@ -2,6 +2,7 @@
 #include <memory>
 
 #include "cli/commands.h"
+#include "cli/output.h"
 #include "inspect/fk_export.h"
 
 namespace mocapforge::cli {
@@ -19,8 +20,7 @@ int RunFk(const FkArgs& args) {
     return ReportError(s);
   }
   if (Status s = inspect::WriteForwardKinematics(*clip, args.out); !s.ok()) {
-    // A failed write is an output problem, not a bad input.
-    return ReportError(Status::Error(ErrorKind::kInternal, s.message()));
+    return ReportWriteError(s);
   }
   return 0;
 }
@@ -29,12 +29,13 @@ int RunFk(const FkArgs& args) {
 
 void AddFkCommand(CLI::App& root, std::vector<Command>* commands) {
   auto args = std::make_shared<FkArgs>();
-  CLI::App* app = root.add_subcommand(
-      "fk", "Write global joint positions [F,J,3] and rotations [F,J,4] (w,x,y,z) of a BVH file "
-            "to HDF5, in file units at the file's frame rate");
+  CLI::App* app = AddSubcommand(
+      root, commands, "fk",
+      "Write global joint positions [F,J,3] and rotations [F,J,4] (w,x,y,z) of a BVH file "
+      "to HDF5, in file units at the file's frame rate",
+      [args] { return RunFk(*args); });
   app->add_option("file", args->file, "BVH file")->required();
   app->add_option("-o,--output", args->out, "HDF5 file to write")->required();
-  commands->push_back({app, [args] { return RunFk(*args); }});
 }
 
 }  // namespace mocapforge::cli

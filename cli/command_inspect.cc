@@ -3,6 +3,7 @@
 #include <memory>
 
 #include "cli/commands.h"
+#include "cli/output.h"
 #include "features/profile.h"
 #include "inspect/inspect.h"
 
@@ -51,23 +52,23 @@ int RunInspect(const InspectArgs& args) {
   } else {
     text = inspect::SummaryToText(summary, clip->skeleton);
   }
-  std::fwrite(text.data(), 1, text.size(), stdout);
-  return 0;
+  return PrintResult(text);
 }
 
 }  // namespace
 
 void AddInspectCommand(CLI::App& root, std::vector<Command>* commands) {
   auto args = std::make_shared<InspectArgs>();
-  CLI::App* app = root.add_subcommand(
-      "inspect", "Print a BVH file's skeleton tree, joint and channel counts, frames, frame rate, "
-                 "duration, bounding box and a guess of its length unit");
+  CLI::App* app = AddSubcommand(
+      root, commands, "inspect",
+      "Print a BVH file's skeleton tree, joint and channel counts, frames, frame rate, "
+      "duration, bounding box and a guess of its length unit",
+      [args] { return RunInspect(*args); });
   app->add_option("file", args->file, "BVH file")->required();
   app->add_flag("--json", args->json, "Print a JSON object instead (schema in docs/cli.md)");
   app->add_option("--profile", args->profile,
                   "Print the skeleton profile as TOML: 'auto' infers it from joint names and the "
                   "tree, a path loads and checks a profile file");
-  commands->push_back({app, [args] { return RunInspect(*args); }});
 }
 
 }  // namespace mocapforge::cli

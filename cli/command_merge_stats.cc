@@ -3,6 +3,7 @@
 #include <memory>
 
 #include "cli/commands.h"
+#include "cli/output.h"
 #include "pipeline/shard_stage.h"
 
 namespace mocapforge::cli {
@@ -26,13 +27,14 @@ int RunMergeStats(const MergeStatsArgs& args) {
 
 void AddMergeStatsCommand(CLI::App& root, std::vector<Command>* commands) {
   auto args = std::make_shared<MergeStatsArgs>();
-  CLI::App* app = root.add_subcommand(
-      "merge-stats", "Reduce the partial statistics of 'build --partition I/N' runs into OUT_DIR/stats.h5 "
-                     "(every partition I of N once), with the split and statistics a single build computes; "
-                     "then rerun each partition to write its shards");
+  CLI::App* app = AddSubcommand(
+      root, commands, "merge-stats",
+      "Reduce the partial statistics of 'build --partition I/N' runs into OUT_DIR/stats.h5 "
+      "(every partition I of N once), with the split and statistics a single build computes; "
+      "then rerun each partition to write its shards",
+      [args] { return RunMergeStats(*args); });
   app->add_option("out_dir", args->out_dir, "The dataset directory (output.dir)")->required();
   app->add_option("part_dirs", args->part_dirs, "The partitions' directories (OUT_DIR/part-I-of-N)")->required();
-  commands->push_back({app, [args] { return RunMergeStats(*args); }});
 }
 
 }  // namespace mocapforge::cli

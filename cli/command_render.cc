@@ -9,6 +9,7 @@
 #include <string>
 
 #include "cli/commands.h"
+#include "cli/output.h"
 #include "formats/file_io.h"
 #include "inspect/render.h"
 
@@ -33,8 +34,7 @@ int RunRender(const RenderArgs& args) {
   if (Status s = options.Check(); !s.ok()) return ReportError(s);
   const std::string svg = inspect::RenderSvg(clip, options);
   if (Status s = formats::WriteFileAtomic(args.out, svg); !s.ok()) {
-    // A failed write is an output problem, not a bad input (as fk).
-    return ReportError(Status::Error(ErrorKind::kInternal, s.message()));
+    return ReportWriteError(s);
   }
   std::fprintf(stderr, "render: %s (%d frames, terrain %s, variant %d of %d) -> %s (%.1f kB)\n", clip.id.c_str(),
                clip.frames, clip.terrain_mode.c_str(), clip.variant, clip.variants, args.out.c_str(),
@@ -46,15 +46,15 @@ int RunRender(const RenderArgs& args) {
 
 void AddRenderCommand(CLI::App& root, std::vector<Command>* commands) {
   auto args = std::make_shared<RenderArgs>();
-  CLI::App* app =
-      root.add_subcommand("render",
-                          "Draw one clip as SVG: its terrain from above with the trajectory, facing and footstep "
-                          "contacts, and the feet against the terrain over time with contacts, gait and segments");
+  CLI::App* app = AddSubcommand(
+      root, commands, "render",
+      "Draw one clip as SVG: its terrain from above with the trajectory, facing and footstep "
+      "contacts, and the feet against the terrain over time with contacts, gait and segments",
+      [args] { return RunRender(*args); });
   app->add_option("config", args->config, "Config TOML file (its output.work holds the clip)")->required();
   app->add_option("--clip", args->clip, "Clip id (as in WORK/report.json; <id>~mirror for a mirror image)")->required();
   app->add_option("--variant", args->variant, "Terrain variant, 0-based (default 0)");
   app->add_option("-o,--output", args->out, "SVG file to write")->required();
-  commands->push_back({app, [args] { return RunRender(*args); }});
 }
 
 }  // namespace mocapforge::cli

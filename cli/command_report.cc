@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "cli/commands.h"
+#include "cli/output.h"
 #include "inspect/html_report.h"
 
 namespace mocapforge::cli {
@@ -18,10 +19,7 @@ struct ReportArgs {
 };
 
 int RunReportCommand(ReportArgs args) {
-  if (!inspect::ParseSplitSelection(args.split, &args.options.split)) {
-    std::fprintf(stderr, "mocapforge: error: --split: expected train, val or all, got '%s'\n", args.split.c_str());
-    return 2;
-  }
+  if (!ParseSplitOrReport(args.split, &args.options.split)) return 2;
   inspect::HtmlReportResult result;
   if (Status s = inspect::WriteHtmlReport(args.dir, args.output, args.options, &result); !s.ok()) {
     return ReportError(s);
@@ -36,9 +34,11 @@ int RunReportCommand(ReportArgs args) {
 
 void AddReportCommand(CLI::App& root, std::vector<Command>* commands) {
   auto args = std::make_shared<ReportArgs>();
-  CLI::App* app = root.add_subcommand(
-      "report", "Write one self-contained HTML page about a built dataset: summary, blocks with statistics, "
-                "per-block histograms, the per-clip table of report.json, embedded renders");
+  CLI::App* app = AddSubcommand(
+      root, commands, "report",
+      "Write one self-contained HTML page about a built dataset: summary, blocks with statistics, "
+      "per-block histograms, the per-clip table of report.json, embedded renders",
+      [args] { return RunReportCommand(*args); });
   app->add_option("dataset_dir", args->dir, "Dataset directory (output.dir of a build)")->required();
   app->add_option("-o,--output", args->output, "The HTML file to write")->required()->type_name("FILE.html");
   app->add_option("--renders", args->options.renders_dir,
@@ -53,7 +53,6 @@ void AddReportCommand(CLI::App& root, std::vector<Command>* commands) {
                   "The report.json of the clip table (default: DATASET_DIR/report.json, else the work "
                   "directory's)")
       ->type_name("FILE");
-  commands->push_back({app, [args] { return RunReportCommand(*args); }});
 }
 
 }  // namespace mocapforge::cli

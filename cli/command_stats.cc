@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "cli/commands.h"
+#include "cli/output.h"
 #include "inspect/dataset_stats.h"
 
 namespace mocapforge::cli {
@@ -21,10 +22,7 @@ struct StatsArgs {
 
 int RunStatsCommand(const StatsArgs& args) {
   inspect::DatasetStatsOptions options;
-  if (!inspect::ParseSplitSelection(args.split, &options.split)) {
-    std::fprintf(stderr, "mocapforge: error: --split: expected train, val or all, got '%s'\n", args.split.c_str());
-    return 2;
-  }
+  if (!ParseSplitOrReport(args.split, &options.split)) return 2;
   options.raw = args.raw;
   inspect::DatasetStats stats;
   if (Status s = inspect::ComputeDatasetStats(args.dir, options, &stats); !s.ok()) return ReportError(s);
@@ -47,24 +45,23 @@ int RunStatsCommand(const StatsArgs& args) {
     comparison = inspect::CompareDatasetStats(reference, *current);
   }
   if (args.json) {
-    const std::string text = inspect::DatasetStatsToJson(stats, compare ? &reference : nullptr,
-                                                          compare ? &comparison : nullptr);
-    std::fwrite(text.data(), 1, text.size(), stdout);
-  } else {
-    std::string text = inspect::FormatDatasetStats(stats, args.columns);
-    if (compare) text += inspect::FormatComparison(reference, comparison, 0);
-    std::fwrite(text.data(), 1, text.size(), stdout);
+    return PrintResult(
+        inspect::DatasetStatsToJson(stats, compare ? &reference : nullptr, compare ? &comparison : nullptr));
   }
-  return 0;
+  std::string text = inspect::FormatDatasetStats(stats, args.columns);
+  if (compare) text += inspect::FormatComparison(reference, comparison, 0);
+  return PrintResult(text);
 }
 
 }  // namespace
 
 void AddStatsCommand(CLI::App& root, std::vector<Command>* commands) {
   auto args = std::make_shared<StatsArgs>();
-  CLI::App* app = root.add_subcommand(
-      "stats", "Per block and per column count, mean, std, min, max, NaN/Inf counts and zero-std columns of a "
-               "built dataset's X, Y (and P), read in row blocks (docs/stats.md)");
+  CLI::App* app = AddSubcommand(
+      root, commands, "stats",
+      "Per block and per column count, mean, std, min, max, NaN/Inf counts and zero-std columns of a "
+      "built dataset's X, Y (and P), read in row blocks (docs/stats.md)",
+      [args] { return RunStatsCommand(*args); });
   app->add_option("dataset_dir", args->dir, "Dataset directory (output.dir of a build)")->required();
   app->add_flag("--json", args->json, "Print the JSON document of docs/stats.md instead of tables");
   app->add_flag("--raw", args->raw, "Un-normalise with /norm (stored * std + mean): feature units");
@@ -75,7 +72,6 @@ void AddStatsCommand(CLI::App& root, std::vector<Command>* commands) {
                   "units of OTHER_DIR's std)")
       ->type_name("OTHER_DIR");
   app->add_flag("--columns", args->columns, "Also print one row per column (the JSON always has them)");
-  commands->push_back({app, [args] { return RunStatsCommand(*args); }});
 }
 
 }  // namespace mocapforge::cli

@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "cli/commands.h"
+#include "cli/output.h"
 #include "inspect/verify.h"
 
 namespace mocapforge::cli {
@@ -30,12 +31,13 @@ int RunVerifyCommand(const VerifyArgs& args) {
 
 void AddVerifyCommand(CLI::App& root, std::vector<Command>* commands) {
   auto args = std::make_shared<VerifyArgs>();
-  CLI::App* app = root.add_subcommand(
-      "verify", "Check a built dataset: manifest sizes and sha256s, no unlisted shard, every shard's "
-                "datasets, shapes and attributes against its layout, /norm against stats.h5, clip "
-                "indices, splits and row counts, no NaN or Inf in X, Y, P (exit 3 on any problem)");
+  CLI::App* app = AddSubcommand(
+      root, commands, "verify",
+      "Check a built dataset: manifest sizes and sha256s, no unlisted shard, every shard's "
+      "datasets, shapes and attributes against its layout, /norm against stats.h5, clip "
+      "indices, splits and row counts, no NaN or Inf in X, Y, P (exit 3 on any problem)",
+      [args] { return RunVerifyCommand(*args); });
   app->add_option("dataset_dir", args->dir, "Dataset directory (output.dir of a build)")->required();
-  commands->push_back({app, [args] { return RunVerifyCommand(*args); }});
 }
 
 }  // namespace mocapforge::cli

@@ -29,6 +29,7 @@
 
 #include "formats/config.h"
 #include "formats/sha256.h"
+#include "pipeline/dataset_files.h"
 #include "pipeline/inputs.h"
 #include "pipeline/stages.h"
 #include "inspect/verify.h"
@@ -831,6 +832,61 @@ TEST(CorpusShards, CompressedShardsEqualUncompressedOnesAndDoNotDependOnThreads)
       "and a['X'].compression == 'gzip' and a['X'].shuffle else 1)\" '" +
       out + "/" + name + "' '" + root / ("out-plain/" + name) + "'";
   EXPECT_EQ(std::system(command.c_str()), 0) << command;
+}
+
+// pipeline/dataset_files.h: the manifest's writer and its one reader agree, and the reader names
+// the key of every missing or mistyped field instead of throwing.
+TEST(ManifestFile, RoundTripsAndNamesTheKeyOfEveryProblem) {
+  pipeline::Manifest m;
+  m.version = "test";
+  m.config_sha256 = std::string(64, 'a');
+  m.inputs_sha256 = std::string(64, 'b');
+  m.layout_name = "mcst";
+  m.x_dim = 4;
+  m.y_dim = 2;
+  m.stats_sha256 = std::string(64, 'c');
+  m.shards = {{"train-00000.h5", "train", 10, std::string(64, 'd'), 100},
+              {"val-00000.h5", "val", 3, std::string(64, 'e'), 40}};
+  m.train_rows = 10;
+  m.val_rows = 3;
+  m.train_clips = 1;
+  m.val_clips = 1;
+  m.total_shards = 2;
+  m.bytes = 140;
+  const std::string text = pipeline::ManifestText(m);
+  pipeline::Manifest back;
+  std::vector<std::string> problems;
+  ASSERT_TRUE(pipeline::ParseManifest(text, &back, &problems));
+  EXPECT_TRUE(problems.empty()) << problems.front();
+  EXPECT_EQ(pipeline::ManifestText(back), text);
+  EXPECT_TRUE(back.totals_read);
+  EXPECT_EQ(back.shard_entries, 2);
+
+  json j = json::parse(text);
+  j["shards"][1].erase("rows");
+  j["shards"][0]["bytes"] = "100";
+  j["totals"]["bytes"] = "x";
+  problems.clear();
+  ASSERT_TRUE(pipeline::ParseManifest(j.dump(), &back, &problems));
+  EXPECT_EQ(problems, (std::vector<std::string>{"shards[0]: train-00000.h5 has no byte size",
+                                                "shards[1]: val-00000.h5 has no row count",
+                                                "totals.bytes is not an integer"}));
+  EXPECT_EQ(back.shards[0].bytes, -1);
+  EXPECT_EQ(back.shards[1].rows, -1);
+
+  for (const auto& [bad, problem] : std::vector<std::pair<std::string, std::string>>{
+           {"{not json", "is not a JSON object"},
+           {R"({"format": 3})", "format is 3, expected \"mocapforge-dataset\""},
+           {R"({"format": "mocapforge-dataset"})", "format_version is missing, expected 1"},
+           {R"({"format": "mocapforge-dataset", "format_version": 1, "shards": {}})", "layout has no integer x_dim and y_dim"}}) {
+    problems.clear();
+    (void)pipeline::ParseManifest(bad, &back, &problems);
+    ASSERT_FALSE(problems.empty()) << bad;
+    EXPECT_EQ(problems.front(), problem) << bad;
+  }
+  ScratchDir scratch("manifest_file");
+  const Status s = pipeline::ReadManifest(scratch / "none.json", &back);
+  EXPECT_EQ(s.message(), (scratch / "none.json") + ": cannot be read");
 }
 
 }  // namespace
