@@ -9,7 +9,10 @@ add_library(mocapforge_pipeline STATIC
   stages.cc
   terrain_stage.cc
   features_stage.cc
+  dataset_files.cc
+  dataset_split.cc
   shard_stage.cc
+  merge_stats.cc
   slurm_script.cc
 )
 target_link_libraries(mocapforge_pipeline

@@ -22,6 +22,8 @@
 #include "formats/h5_file.h"
 #include "formats/sha256.h"
 #include "pipeline/clip_store.h"
+#include "pipeline/dataset_files.h"
+#include "pipeline/dataset_split.h"
 #include "pipeline/inputs.h"
 #include "pipeline/progress.h"
 #include "pipeline/report.h"
@@ -169,195 +171,6 @@ Status WriteShard(const ShardContext& ctx, const std::string& path, const Buffer
   return w->Commit();
 }
 
-Status WriteSide(formats::H5Writer* w, const std::string& g, const features::ColumnStats& cs,
-                 const features::Normalisation& nm) {
-  const std::uint64_t d[] = {static_cast<std::uint64_t>(cs.dims())};
-  const std::uint64_t one[] = {1};
-  const double count[] = {static_cast<double>(cs.count)};
-  std::vector<std::int32_t> zero(nm.zero_std_columns.begin(), nm.zero_std_columns.end());
-  const std::uint64_t dz[] = {zero.size()};
-  for (Status s : {w->WriteFloat64(g + "/count", count, one), w->WriteFloat64(g + "/mean", cs.mean, d),
-                   w->WriteFloat64(g + "/m2", cs.m2, d), w->WriteFloat32(g + "/std", nm.std, d),
-                   w->WriteFloat32(g + "/mean_used", nm.mean, d), w->WriteInt32(g + "/zero_std_columns", zero, dz)}) {
-    if (!s.ok()) return s;
-  }
-  return Status::Ok();
-}
-
-// /candidates/<side>/count [C], mean and m2 [C, D]: one accumulator per candidate group.
-Status WriteCandidates(formats::H5Writer* w, const std::string& g, const std::vector<features::ColumnStats>& list,
-                       int dims) {
-  std::vector<double> count, mean, m2;
-  for (const features::ColumnStats& cs : list) {
-    count.push_back(static_cast<double>(cs.count));
-    mean.insert(mean.end(), cs.mean.begin(), cs.mean.end());
-    m2.insert(m2.end(), cs.m2.begin(), cs.m2.end());
-  }
-  const std::uint64_t d1[] = {list.size()};
-  const std::uint64_t d2[] = {list.size(), static_cast<std::uint64_t>(dims)};
-  for (Status s : {w->WriteFloat64(g + "/count", count, d1), w->WriteFloat64(g + "/mean", mean, d2),
-                   w->WriteFloat64(g + "/m2", m2, d2)}) {
-    if (!s.ok()) return s;
-  }
-  return Status::Ok();
-}
-
-Status ReadCandidates(const formats::H5Reader& r, const std::string& path, const std::string& g, std::size_t n,
-                      int dims, std::vector<features::ColumnStats>* list) {
-  std::vector<double> count, mean, m2;
-  std::vector<std::uint64_t> d;
-  for (Status s : {r.ReadFloat64(g + "/count", &count, &d), r.ReadFloat64(g + "/mean", &mean, &d),
-                   r.ReadFloat64(g + "/m2", &m2, &d)}) {
-    if (!s.ok()) return s;
-  }
-  const std::size_t width = static_cast<std::size_t>(dims);
-  if (count.size() != n || mean.size() != n * width || m2.size() != n * width) {
-    return Status::Error(ErrorKind::kBadInput, path + ": " + g + " does not hold one accumulator per candidate");
-  }
-  list->assign(n, features::ColumnStats(dims));
-  for (std::size_t k = 0; k < n; ++k) {
-    (*list)[k].count = static_cast<std::uint64_t>(count[k]);
-    std::copy_n(mean.begin() + static_cast<std::ptrdiff_t>(k * width), width, (*list)[k].mean.begin());
-    std::copy_n(m2.begin() + static_cast<std::ptrdiff_t>(k * width), width, (*list)[k].m2.begin());
-  }
-  return Status::Ok();
-}
-
-}  // namespace
-
-Status WriteStatsFile(const std::string& path, const StatsFile& st) {
-  std::unique_ptr<formats::H5Writer> w;
-  if (Status s = formats::H5Writer::Create(path, &w); !s.ok()) return s;
-  if (Status s = WriteSide(w.get(), "/X", st.x, st.norm_x); !s.ok()) return s;
-  if (Status s = WriteSide(w.get(), "/Y", st.y, st.norm_y); !s.ok()) return s;
-  for (Status s : {w->SetAttribute("/", "format", std::string("mocapforge-stats")),
-                   w->SetAttribute("/", "kind", st.kind), w->SetAttribute("/", "layout", st.layout_json),
-                   w->SetAttribute("/", "config", st.config_toml), w->SetAttribute("/", "parts", st.parts),
-                   w->SetAttribute("/", "val_groups", st.val_groups)}) {
-    if (!s.ok()) return s;
-  }
-  if (st.kind == "partial") {
-    if (st.candidate_x.size() != st.candidates.size() || st.candidate_y.size() != st.candidates.size()) {
-      return Status::Error(ErrorKind::kInternal, path + ": one accumulator per candidate expected");
-    }
-    for (Status s : {WriteCandidates(w.get(), "/candidates/X", st.candidate_x, st.x.dims()),
-                     WriteCandidates(w.get(), "/candidates/Y", st.candidate_y, st.y.dims()),
-                     w->SetAttribute("/", "partition", std::span<const std::int32_t>(st.partition)),
-                     w->SetAttribute("/", "groups", st.groups), w->SetAttribute("/", "candidates", st.candidates)}) {
-      if (!s.ok()) return s;
-    }
-  }
-  return w->Commit();
-}
-
-Status ReadStatsFile(const std::string& path, StatsFile* st) {
-  *st = StatsFile();
-  std::unique_ptr<formats::H5Reader> r;
-  if (Status s = formats::H5Reader::Open(path, &r); !s.ok()) return s;
-  std::string format;
-  if (!r->GetAttribute("/", "format", &format).ok() || format != "mocapforge-stats") {
-    return Status::Error(ErrorKind::kBadInput, path + ": not a mocapforge statistics file");
-  }
-  auto side = [&](const std::string& g, features::ColumnStats* cs, features::Normalisation* nm) -> Status {
-    std::vector<double> count;
-    std::vector<std::int32_t> zero;
-    std::vector<std::uint64_t> d;
-    for (Status s : {r->ReadFloat64(g + "/count", &count, &d), r->ReadFloat64(g + "/mean", &cs->mean, &d),
-                     r->ReadFloat64(g + "/m2", &cs->m2, &d), r->ReadFloat32(g + "/std", &nm->std, &d),
-                     r->ReadFloat32(g + "/mean_used", &nm->mean, &d), r->ReadInt32(g + "/zero_std_columns", &zero, &d)}) {
-      if (!s.ok()) return s;
-    }
-    if (count.size() != 1 || cs->m2.size() != cs->mean.size() || nm->std.size() != cs->mean.size()) {
-      return Status::Error(ErrorKind::kBadInput, path + ": " + g + " statistics have inconsistent sizes");
-    }
-    cs->count = static_cast<std::uint64_t>(count[0]);
-    nm->zero_std_columns.assign(zero.begin(), zero.end());
-    return Status::Ok();
-  };
-  if (Status s = side("/X", &st->x, &st->norm_x); !s.ok()) return s;
-  if (Status s = side("/Y", &st->y, &st->norm_y); !s.ok()) return s;
-  for (Status s : {r->GetAttribute("/", "kind", &st->kind), r->GetAttribute("/", "layout", &st->layout_json),
-                   r->GetAttribute("/", "config", &st->config_toml), r->GetAttribute("/", "parts", &st->parts)}) {
-    if (!s.ok()) return s;
-  }
-  (void)r->GetAttribute("/", "val_groups", &st->val_groups);  // absent in files of shards-1
-  if (st->kind == "partial") {
-    for (Status s : {r->GetAttribute("/", "partition", &st->partition), r->GetAttribute("/", "groups", &st->groups),
-                     r->GetAttribute("/", "candidates", &st->candidates)}) {
-      if (!s.ok()) {
-        return Status::Error(ErrorKind::kBadInput, path + ": partial statistics without the partition, groups and "
-                                                          "candidates of this version: rerun the partition's build");
-      }
-    }
-    for (Status s : {ReadCandidates(*r, path, "/candidates/X", st->candidates.size(), st->x.dims(), &st->candidate_x),
-                     ReadCandidates(*r, path, "/candidates/Y", st->candidates.size(), st->y.dims(), &st->candidate_y)}) {
-      if (!s.ok()) return s;
-    }
-  }
-  return Status::Ok();
-}
-
-std::string OriginalId(const std::string& id) {
-  const std::string suffix = MirrorId("");
-  if (id.size() > suffix.size() && id.compare(id.size() - suffix.size(), suffix.size(), suffix) == 0) {
-    return id.substr(0, id.size() - suffix.size());
-  }
-  return id;
-}
-
-std::size_t ValidationGroupCount(std::size_t groups, double val_fraction) {
-  std::size_t n_val = static_cast<std::size_t>(std::llround(val_fraction * static_cast<double>(groups)));
-  if (val_fraction > 0.0 && groups >= 2) n_val = std::max<std::size_t>(n_val, 1);
-  return std::min(n_val, groups > 0 ? groups - 1 : 0);  // keep a training group
-}
-
-std::string SplitKey(const std::string& original_id, std::uint64_t seed) {
-  return formats::Sha256Hex(std::to_string(seed) + ":" + original_id);
-}
-
-namespace {
-
-// The distinct originals of `ids`, ordered by SplitKey.
-std::vector<std::string> GroupsByKey(const std::vector<std::string>& ids, std::uint64_t seed) {
-  std::set<std::string> originals;
-  for (const std::string& id : ids) originals.insert(OriginalId(id));
-  std::vector<std::pair<std::string, std::string>> keyed;  // (key, original)
-  for (const std::string& o : originals) keyed.push_back({SplitKey(o, seed), o});
-  std::sort(keyed.begin(), keyed.end());
-  std::vector<std::string> groups;
-  for (auto& [key, original] : keyed) groups.push_back(std::move(original));
-  return groups;
-}
-
-}  // namespace
-
-std::vector<bool> SplitClips(const std::vector<std::string>& ids, double val_fraction, std::uint64_t seed) {
-  const std::vector<std::string> groups = GroupsByKey(ids, seed);
-  const std::set<std::string> val(groups.begin(),
-                                  groups.begin() + static_cast<std::ptrdiff_t>(ValidationGroupCount(groups.size(), val_fraction)));
-  std::vector<bool> is_val;
-  for (const std::string& id : ids) is_val.push_back(val.count(OriginalId(id)) > 0);
-  return is_val;
-}
-
-namespace {
-
-std::vector<features::Block> BlocksOf(const nlohmann::json& layout, const char* side) {
-  std::vector<features::Block> blocks;
-  if (!layout.is_object() || !layout.contains(side)) return blocks;
-  for (const nlohmann::json& b : layout[side]) {
-    features::Block block;
-    block.name = b["name"].get<std::string>();
-    block.start = b["start"].get<int>();
-    block.stop = b["stop"].get<int>();
-    block.shape = b["shape"].get<std::vector<int>>();
-    block.norm = b["norm"].get<std::string>() == "joint" ? features::NormClass::kJoint : features::NormClass::kOther;
-    block.channel_groups = b["channel_groups"].get<std::vector<std::vector<int>>>();
-    blocks.push_back(std::move(block));
-  }
-  return blocks;
-}
-
 // Every clip id the inputs give (originals and mirrors), whichever stage skips them later.
 std::vector<std::string> AllClipIds(const formats::Config& config) {
   std::vector<std::string> unmatched, ids;
@@ -369,41 +182,6 @@ std::vector<std::string> AllClipIds(const formats::Config& config) {
 }
 
 // ---- leftovers of killed runs ------------------------------------------------------------------
-
-// The pid of a temporary file "<base>.tmp-<pid>" (formats::TemporaryPathFor), or -1.
-long TemporaryFilePid(const std::string& name, std::string* base) {
-  const std::size_t at = name.rfind(".tmp-");
-  if (at == std::string::npos || at == 0) return -1;
-  const std::string digits = name.substr(at + 5);
-  if (digits.empty() || digits.size() > 9) return -1;
-  for (char c : digits) {
-    if (c < '0' || c > '9') return -1;
-  }
-  *base = name.substr(0, at);
-  return std::stol(digits);
-}
-
-// Whether process `pid` may still be writing its temporary file: this process, or one that is
-// alive on this machine (signal 0 reaches it, or it exists under another user).
-bool MayStillBeWriting(long pid) {
-  if (pid == static_cast<long>(::getpid())) return true;
-  return ::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM;
-}
-
-// Removes the "<base>.tmp-<pid>" files of `dir` whose base `ours` accepts and whose process is
-// gone. Returns how many.
-int RemoveTemporaryFiles(const std::string& dir, const std::function<bool(const std::string&)>& ours) {
-  std::vector<fs::path> leftovers;
-  std::error_code ec;
-  for (const fs::directory_entry& e : fs::directory_iterator(dir, ec)) {
-    std::string base;
-    const long pid = TemporaryFilePid(e.path().filename().string(), &base);
-    if (pid > 0 && ours(base) && !MayStillBeWriting(pid)) leftovers.push_back(e.path());
-  }
-  int removed = 0;
-  for (const fs::path& p : leftovers) removed += fs::remove(p, ec) ? 1 : 0;
-  return removed;
-}
 
 // Leftovers of killed runs of this build: every temporary file of the output directory, and in
 // the work directory those of this run's clips and report, and of the terrain stage's shared
@@ -439,11 +217,6 @@ int RemoveLeftovers(const formats::Config& config, const RunOptions& options, co
          });
 }
 
-// Anything a reader's glob would take for a shard: train-* or val-* with the extension .h5.
-bool LooksLikeShard(const std::string& name) {
-  return (name.rfind("train-", 0) == 0 || name.rfind("val-", 0) == 0) && fs::path(name).extension() == ".h5";
-}
-
 std::string FeaturesHashOf(const std::string& path) {
   std::unique_ptr<formats::H5Reader> r;
   std::string hash;
@@ -462,12 +235,6 @@ struct Selected {
   nlohmann::json layout;  // parsed layout_json
   std::string config_toml;
 };
-
-std::string ShardName(bool val, int index) {
-  char name[64];
-  std::snprintf(name, sizeof name, "%s-%05d.h5", val ? "val" : "train", index);
-  return name;
-}
 
 // Removes the shard-like files of `dir` that are not in `keep` (shards of an earlier, bigger
 // build, or of another one). Returns how many.
@@ -501,26 +268,25 @@ bool IsReport(const std::string& path) {
 }
 
 // The manifest, written last (atomically): the dataset is complete once it exists.
-Status WriteManifest(const std::string& dir, const Selected& sel, const std::string& stats_name,
-                     const std::string& stats_sha, const ShardResult& result) {
-  nlohmann::json shards = nlohmann::json::array();
-  for (const ShardInfo& s : result.shards) {
-    shards.push_back({{"name", s.name}, {"split", s.split}, {"rows", s.rows}, {"sha256", s.sha256}, {"bytes", s.bytes}});
-  }
-  const nlohmann::json manifest = {
-      {"format", "mocapforge-dataset"},
-      {"format_version", kShardFormatVersion},
-      {"version", MOCAPFORGE_VERSION},
-      {"config_sha256", formats::Sha256Hex(sel.config_toml)},
-      {"inputs_sha256", sel.inputs_sha256},
-      {"layout", {{"name", sel.layout.value("name", "")}, {"x_dim", sel.layout.value("x_dim", 0)},
-                  {"y_dim", sel.layout.value("y_dim", 0)}}},
-      {"stats", {{"name", stats_name}, {"sha256", stats_sha}}},
-      {"shards", shards},
-      {"totals", {{"train_rows", result.train_rows}, {"val_rows", result.val_rows},
-                  {"train_clips", result.train_clips}, {"val_clips", result.val_clips},
-                  {"shards", result.shards.size()}, {"bytes", result.bytes}}}};
-  return formats::WriteFileAtomic(dir + "/manifest.json", manifest.dump(2) + "\n");
+Status WriteDatasetManifest(const std::string& dir, const Selected& sel, const std::string& stats_name,
+                            const std::string& stats_sha, const ShardResult& result) {
+  Manifest m;
+  m.version = MOCAPFORGE_VERSION;
+  m.config_sha256 = formats::Sha256Hex(sel.config_toml);
+  m.inputs_sha256 = sel.inputs_sha256;
+  m.layout_name = sel.layout.value("name", "");
+  m.x_dim = sel.layout.value("x_dim", 0);
+  m.y_dim = sel.layout.value("y_dim", 0);
+  m.stats_name = stats_name;
+  m.stats_sha256 = stats_sha;
+  m.shards = result.shards;
+  m.train_rows = result.train_rows;
+  m.val_rows = result.val_rows;
+  m.train_clips = result.train_clips;
+  m.val_clips = result.val_clips;
+  m.total_shards = static_cast<std::int64_t>(result.shards.size());
+  m.bytes = static_cast<std::int64_t>(result.bytes);
+  return WriteManifest(dir + "/manifest.json", m);
 }
 
 // Writes the shards of `sel` normalised with `nx`/`ny` into `dir` (whose manifest the caller
@@ -559,8 +325,8 @@ Status WriteDataset(const formats::Config& config, const RunOptions& options, co
       if (Status s = WriteShard(ctx, path, buffer); !s.ok()) return s;
       ShardInfo info{name, val ? "val" : "train", buffer.rows(), "", 0};
       if (Status s = formats::Sha256File(path, &info.sha256); !s.ok()) return s;
-      info.bytes = fs::file_size(path);
-      result->bytes += info.bytes;
+      info.bytes = static_cast<std::int64_t>(fs::file_size(path));
+      result->bytes += static_cast<std::uint64_t>(info.bytes);
       (val ? result->val_rows : result->train_rows) += info.rows;
       written_names.insert(name);
       result->shards.push_back(info);
@@ -607,7 +373,7 @@ Status WriteDataset(const formats::Config& config, const RunOptions& options, co
   // Before the manifest: a directory with a manifest holds no shard the manifest does not list.
   result->stale_removed = RemoveStaleShards(dir, written_names);
   if (Status s = WriteDatasetReport(WorkReportPath(config, options), dir); !s.ok()) return s;
-  return WriteManifest(dir, sel, stats_name, stats_sha, *result);
+  return WriteDatasetManifest(dir, sel, stats_name, stats_sha, *result);
 }
 
 enum class Existing {
@@ -620,38 +386,24 @@ enum class Existing {
 // result->shards and the totals from its manifest. Shards are checked by size, the (small) stats
 // file by sha256, the report (which holds timings, so has no checksum) by parsing it.
 Existing CheckExisting(const std::string& dir, const std::string& inputs_sha256, ShardResult* result) {
-  std::string text;
-  if (!formats::ReadFileInto(dir + "/manifest.json", &text).ok()) return Existing::kNone;
-  const nlohmann::json m = nlohmann::json::parse(text, nullptr, false);
-  if (!m.is_object() || m.value("inputs_sha256", "") != inputs_sha256 || !m.contains("shards") ||
-      !m["shards"].is_array() || !m.contains("totals")) {
-    return Existing::kNone;
-  }
-  std::vector<ShardInfo> shards;
+  Manifest m;
+  if (!ReadManifest(dir + "/manifest.json", &m).ok() || m.inputs_sha256 != inputs_sha256) return Existing::kNone;
   std::set<std::string> listed;
-  for (const nlohmann::json& s : m["shards"]) {
+  for (const ShardInfo& s : m.shards) {
     std::error_code ec;
-    const std::string name = s.value("name", "");
-    const std::string p = dir + "/" + name;
-    if (name.empty() || !fs::exists(p, ec) || fs::file_size(p, ec) != s.value("bytes", std::uint64_t{0})) {
-      return Existing::kNone;
-    }
-    listed.insert(name);
-    shards.push_back({name, s.value("split", ""), s.value("rows", std::int64_t{0}), s.value("sha256", ""),
-                      s.value("bytes", std::uint64_t{0})});
+    const std::string p = dir + "/" + s.name;
+    if (!fs::exists(p, ec) || fs::file_size(p, ec) != static_cast<std::uintmax_t>(s.bytes)) return Existing::kNone;
+    listed.insert(s.name);
   }
-  result->shards = shards;
+  result->shards = m.shards;
   result->train_rows = result->val_rows = 0;
   result->bytes = 0;
-  for (const ShardInfo& s : shards) {
+  for (const ShardInfo& s : m.shards) {
     (s.split == "val" ? result->val_rows : result->train_rows) += s.rows;
-    result->bytes += s.bytes;
+    result->bytes += static_cast<std::uint64_t>(s.bytes);
   }
-  bool complete = true;
-  const nlohmann::json stats = m.value("stats", nlohmann::json::object());
   std::string sha;
-  complete = complete && formats::Sha256File(dir + "/" + stats.value("name", "stats.h5"), &sha).ok() &&
-             sha == stats.value("sha256", "");
+  bool complete = formats::Sha256File(dir + "/" + m.stats_name, &sha).ok() && sha == m.stats_sha256;
   complete = complete && IsReport(dir + "/report.json");
   std::error_code ec;
   for (const fs::directory_entry& e : fs::directory_iterator(dir, ec)) {
@@ -722,198 +474,201 @@ Status WritePartialIfChanged(const std::string& path, const StatsFile& st) {
   return WriteStatsFile(path, st);
 }
 
-}  // namespace
+// ---- the steps of RunShards --------------------------------------------------------------------
 
-Status RunShards(const formats::Config& config, const RunOptions& options,
-                 const std::vector<FeaturedClip>& featured, ShardResult* result) {
-  const auto start = std::chrono::steady_clock::now();
-  *result = ShardResult{};
-  if (options.threads > 0) omp_set_num_threads(options.threads);
-  const std::string work = config.output.work;
-  const std::string dir =
-      options.partitioned() ? config.output.dir + "/" + PartitionName(options) : config.output.dir;
-  result->dir = dir;
-  std::error_code ec;
-  result->temporary_removed = RemoveLeftovers(config, options, dir);
+// What RunShards decides before it writes: the split's groups, the statistics and the
+// normalisation the shards use.
+struct ShardPlan {
+  std::string dir;                   // output.dir or its part-I-of-N
+  std::vector<std::string> ids;      // of sel.clips
+  std::vector<std::string> groups;   // their originals, by SplitKey
+  std::vector<ClipReport> report;    // the clips this stage skips
+  StatsFile stats;
+  features::Normalisation nx, ny;
+  std::string stats_name = "stats.h5", stats_sha, inputs_extra;
+};
 
-  // The first clip's layout is the dataset's; clips of another skeleton are skipped.
-  Selected sel;
-  std::vector<ClipReport> report;
+// The first clip's layout is the dataset's; clips of another skeleton are skipped.
+Status SelectClips(const std::vector<FeaturedClip>& featured, const RunOptions& options, Selected* sel,
+                   ShardPlan* plan, ShardResult* result) {
   for (const FeaturedClip& c : featured) {
     if (!c.ok) continue;
-    if (!sel.clips.empty() && c.layout_json != sel.clips.front()->layout_json) {
-      const FeaturedClip& first = *sel.clips.front();
+    if (!sel->clips.empty() && c.layout_json != sel->clips.front()->layout_json) {
+      const FeaturedClip& first = *sel->clips.front();
       result->skipped.push_back({c.id, c.source + ": its rows have another layout than the dataset's (" +
                                            std::to_string(c.x_dim) + " + " + std::to_string(c.y_dim) +
                                            " columns vs " + std::to_string(first.x_dim) + " + " +
                                            std::to_string(first.y_dim) + ", set by " + first.id +
                                            "): one dataset needs one skeleton"});
-      report.push_back({c.id, c.source, false, result->skipped.back().second, nlohmann::json::object()});
+      plan->report.push_back({c.id, c.source, false, result->skipped.back().second, nlohmann::json::object()});
       if (!options.quiet) {
         std::fprintf(stderr, "mocapforge: skipped %s: %s\n", c.id.c_str(), result->skipped.back().second.c_str());
       }
       if (options.strict) return Status::Error(ErrorKind::kBadInput, result->skipped.back().second);
       continue;
     }
-    sel.clips.push_back(&c);
+    sel->clips.push_back(&c);
   }
-  if (sel.clips.empty()) {
-    if (options.partitioned()) {  // a partition the hash gave no clip with rows: nothing to shard
-      result->empty_partition = true;
-      if (Status s = WriteEmptyPartial(config, options, dir); !s.ok()) return s;
-      result->seconds = SecondsSince(start);
-      return Status::Ok();
-    }
-    return Status::Error(ErrorKind::kBadInput, "no clip has rows: nothing to shard");
-  }
-  sel.config_toml = formats::ToToml(config);
-  sel.layout_json = sel.clips.front()->layout_json;
-  sel.layout = nlohmann::json::parse(sel.layout_json, nullptr, false);
-  if (!sel.layout.is_object()) return Status::Error(ErrorKind::kInternal, "the features' layout JSON does not parse");
-  const int x_dim = sel.layout.value("x_dim", 0), y_dim = sel.layout.value("y_dim", 0);
-  std::vector<std::string> ids;
-  for (const FeaturedClip* c : sel.clips) ids.push_back(c->id);
-  const std::vector<std::string> groups = GroupsByKey(ids, config.output.seed);
-  result->groups = static_cast<int>(groups.size());
-  fs::create_directories(dir, ec);
-  if (ec) return Status::Error(ErrorKind::kIo, dir + ": cannot create the output directory: " + ec.message());
+  return Status::Ok();
+}
 
-  // The split, and for a partition its partial statistics (and the merged ones, once they exist).
-  StatsFile stats;
-  stats.config_toml = sel.config_toml;
-  stats.layout_json = sel.layout_json;
-  stats.x = features::ColumnStats(x_dim);
-  stats.y = features::ColumnStats(y_dim);
-  features::Normalisation nx, ny;
-  std::string stats_name = "stats.h5", stats_sha, inputs_extra;
-  if (!options.partitioned()) {
-    // Decided over the clips that have rows: a skipped clip takes no validation slot.
-    sel.is_val = SplitClips(ids, config.output.val_fraction, config.output.seed);
-    stats.val_groups.assign(groups.begin(), groups.begin() + static_cast<std::ptrdiff_t>(ValidationGroupCount(
-                                                                 groups.size(), config.output.val_fraction)));
-  } else {
-    // Map: partial statistics. Groups that may be validation groups keep their own accumulators.
-    const std::size_t k_max = ValidationGroupCount(GroupsByKey(AllClipIds(config), config.output.seed).size(),
-                                                   config.output.val_fraction);
-    stats.kind = "partial";
-    stats.partition = {options.partition_index, options.partition_count};
-    stats.groups = groups;
-    stats.candidates.assign(groups.begin(), groups.begin() + static_cast<std::ptrdiff_t>(std::min(k_max, groups.size())));
-    std::map<std::string, int> slot;  // original -> accumulator: 0 = definite training, 1 + candidate
-    for (std::size_t g = 0; g < stats.candidates.size(); ++g) slot[stats.candidates[g]] = static_cast<int>(g) + 1;
-    std::vector<features::ColumnStats> ax(stats.candidates.size() + 1, features::ColumnStats(x_dim));
-    std::vector<features::ColumnStats> ay(stats.candidates.size() + 1, features::ColumnStats(y_dim));
-    if (Status s = AccumulateStats(config, options, sel, [&](std::size_t k) {
-          const auto it = slot.find(OriginalId(sel.clips[k]->id));
-          return it == slot.end() ? 0 : it->second;
-        }, &ax, &ay); !s.ok()) {
-      return s;
-    }
-    stats.x = ax[0];
-    stats.y = ay[0];
-    stats.candidate_x.assign(ax.begin() + 1, ax.end());
-    stats.candidate_y.assign(ay.begin() + 1, ay.end());
-    stats.norm_x = features::MakeNormalisation(stats.x, BlocksOf(sel.layout, "x"), config.stats);
-    stats.norm_y = features::MakeNormalisation(stats.y, BlocksOf(sel.layout, "y"), config.stats);
-    const std::string partial = dir + "/stats.h5";
-    if (Status s = WritePartialIfChanged(partial, stats); !s.ok()) return s;
-    std::string partial_sha;
-    if (Status s = formats::Sha256File(partial, &partial_sha); !s.ok()) return s;
-    StatsFile merged;
-    const std::string merged_path = config.output.dir + "/stats.h5";
-    const bool have_merged = ReadStatsFile(merged_path, &merged).ok() && merged.kind == "merged" &&
-                             std::find(merged.parts.begin(), merged.parts.end(), partial_sha) != merged.parts.end();
-    if (!have_merged) {
-      result->awaiting_merge = true;
-      std::vector<ClipReport> pending;
-      for (const FeaturedClip* c : sel.clips) {
-        pending.push_back({c->id, c->source, true, "", {{"rows", c->rows}, {"split", nullptr}}});
-      }
-      for (ClipReport& r : report) pending.push_back(std::move(r));
-      const nlohmann::json summary = {{"state", "awaiting merge-stats"}, {"clips", sel.clips.size()},
-                                      {"groups", groups.size()}, {"candidates", stats.candidates.size()}};
-      if (Status s = MergeReport(WorkReportPath(config, options), "shards", summary, pending, false); !s.ok()) return s;
-      result->seconds = SecondsSince(start);
-      return Status::Ok();
-    }
-    const std::set<std::string> val(merged.val_groups.begin(), merged.val_groups.end());
-    for (const std::string& id : ids) sel.is_val.push_back(val.count(OriginalId(id)) > 0);
-    nx = merged.norm_x;
-    ny = merged.norm_y;
-    stats_name = "../stats.h5";
-    if (Status s = formats::Sha256File(merged_path, &stats_sha); !s.ok()) return s;
-    inputs_extra = "\nmerged=" + stats_sha;
-  }
+// The selection's layout, config, ids and groups; the output directory created.
+Status PrepareSelection(const formats::Config& config, Selected* sel, ShardPlan* plan, ShardResult* result) {
+  sel->config_toml = formats::ToToml(config);
+  sel->layout_json = sel->clips.front()->layout_json;
+  sel->layout = nlohmann::json::parse(sel->layout_json, nullptr, false);
+  if (!sel->layout.is_object()) return Status::Error(ErrorKind::kInternal, "the features' layout JSON does not parse");
+  for (const FeaturedClip* c : sel->clips) plan->ids.push_back(c->id);
+  plan->groups = GroupsByKey(plan->ids, config.output.seed);
+  result->groups = static_cast<int>(plan->groups.size());
+  std::error_code ec;
+  fs::create_directories(plan->dir, ec);
+  if (ec) return Status::Error(ErrorKind::kIo, plan->dir + ": cannot create the output directory: " + ec.message());
+  plan->stats.config_toml = sel->config_toml;
+  plan->stats.layout_json = sel->layout_json;
+  plan->stats.x = features::ColumnStats(sel->layout.value("x_dim", 0));
+  plan->stats.y = features::ColumnStats(sel->layout.value("y_dim", 0));
+  return Status::Ok();
+}
 
-  // Clip table, per-clip report entries and the hash of everything the shards depend on.
-  std::string inputs_key = std::string(kShardAlgorithm) + "\n" + sel.config_toml;
-  std::vector<ClipReport> clip_reports;
-  for (std::size_t k = 0; k < sel.clips.size(); ++k) {
-    const FeaturedClip& c = *sel.clips[k];
+// A partition's map step: its partial statistics (groups that may be validation groups keep
+// their own accumulators) and, once merge-stats has written them, the merged statistics and the
+// split. Without them result->awaiting_merge is set and the work report says so.
+Status PartitionStatistics(const formats::Config& config, const RunOptions& options, Selected* sel,
+                           ShardPlan* plan, ShardResult* result) {
+  StatsFile& stats = plan->stats;
+  const std::vector<std::string>& groups = plan->groups;
+  const int x_dim = stats.x.dims(), y_dim = stats.y.dims();
+  const std::size_t k_max = ValidationGroupCount(GroupsByKey(AllClipIds(config), config.output.seed).size(),
+                                                 config.output.val_fraction);
+  stats.kind = "partial";
+  stats.partition = {options.partition_index, options.partition_count};
+  stats.groups = groups;
+  stats.candidates.assign(groups.begin(), groups.begin() + static_cast<std::ptrdiff_t>(std::min(k_max, groups.size())));
+  std::map<std::string, int> slot;  // original -> accumulator: 0 = definite training, 1 + candidate
+  for (std::size_t g = 0; g < stats.candidates.size(); ++g) slot[stats.candidates[g]] = static_cast<int>(g) + 1;
+  std::vector<features::ColumnStats> ax(stats.candidates.size() + 1, features::ColumnStats(x_dim));
+  std::vector<features::ColumnStats> ay(stats.candidates.size() + 1, features::ColumnStats(y_dim));
+  if (Status s = AccumulateStats(config, options, *sel, [&](std::size_t k) {
+        const auto it = slot.find(OriginalId(sel->clips[k]->id));
+        return it == slot.end() ? 0 : it->second;
+      }, &ax, &ay); !s.ok()) {
+    return s;
+  }
+  stats.x = ax[0];
+  stats.y = ay[0];
+  stats.candidate_x.assign(ax.begin() + 1, ax.end());
+  stats.candidate_y.assign(ay.begin() + 1, ay.end());
+  stats.norm_x = features::MakeNormalisation(stats.x, LayoutBlocks(sel->layout, "x"), config.stats);
+  stats.norm_y = features::MakeNormalisation(stats.y, LayoutBlocks(sel->layout, "y"), config.stats);
+  const std::string partial = plan->dir + "/stats.h5";
+  if (Status s = WritePartialIfChanged(partial, stats); !s.ok()) return s;
+  std::string partial_sha;
+  if (Status s = formats::Sha256File(partial, &partial_sha); !s.ok()) return s;
+  StatsFile merged;
+  const std::string merged_path = config.output.dir + "/stats.h5";
+  const bool have_merged = ReadStatsFile(merged_path, &merged).ok() && merged.kind == "merged" &&
+                           std::find(merged.parts.begin(), merged.parts.end(), partial_sha) != merged.parts.end();
+  if (!have_merged) {
+    result->awaiting_merge = true;
+    std::vector<ClipReport> pending;
+    for (const FeaturedClip* c : sel->clips) {
+      pending.push_back({c->id, c->source, true, "", {{"rows", c->rows}, {"split", nullptr}}});
+    }
+    for (ClipReport& r : plan->report) pending.push_back(std::move(r));
+    const nlohmann::json summary = {{"state", "awaiting merge-stats"}, {"clips", sel->clips.size()},
+                                    {"groups", groups.size()}, {"candidates", stats.candidates.size()}};
+    return MergeReport(WorkReportPath(config, options), "shards", summary, pending, false);
+  }
+  const std::set<std::string> val(merged.val_groups.begin(), merged.val_groups.end());
+  for (const std::string& id : plan->ids) sel->is_val.push_back(val.count(OriginalId(id)) > 0);
+  plan->nx = merged.norm_x;
+  plan->ny = merged.norm_y;
+  plan->stats_name = "../stats.h5";
+  if (Status s = formats::Sha256File(merged_path, &plan->stats_sha); !s.ok()) return s;
+  plan->inputs_extra = "\nmerged=" + plan->stats_sha;
+  return Status::Ok();
+}
+
+// The clip table, the per-clip report entries (the skipped clips last) and the hash of
+// everything the shards depend on.
+Status MakeClipTable(const formats::Config& config, Selected* sel, ShardPlan* plan,
+                     std::vector<ClipReport>* clip_reports, ShardResult* result) {
+  std::string inputs_key = std::string(kShardAlgorithm) + "\n" + sel->config_toml;
+  for (std::size_t k = 0; k < sel->clips.size(); ++k) {
+    const FeaturedClip& c = *sel->clips[k];
     CanonicalClip header;
-    if (Status s = ReadClipHeader(ClipPath(work, c.id), &header); !s.ok()) return s;
-    const char* split = sel.is_val[k] ? "val" : "train";
-    sel.clips_json.push_back({{"id", static_cast<int>(k)}, {"name", c.id}, {"path", header.source},
-                              {"sha256", header.source_sha256}, {"fps", header.fps}, {"frames", header.frames()},
-                              {"mirrored", header.mirrored}, {"split", split}});
-    inputs_key += "\n" + c.id + "=" + FeaturesHashOf(FeaturesPath(work, c.id));
-    clip_reports.push_back({c.id, c.source, true, "", {{"rows", c.rows}, {"split", split}}});
-    (sel.is_val[k] ? result->val_clips : result->train_clips) += 1;
+    if (Status s = ReadClipHeader(ClipPath(config.output.work, c.id), &header); !s.ok()) return s;
+    const char* split = sel->is_val[k] ? "val" : "train";
+    sel->clips_json.push_back({{"id", static_cast<int>(k)}, {"name", c.id}, {"path", header.source},
+                               {"sha256", header.source_sha256}, {"fps", header.fps}, {"frames", header.frames()},
+                               {"mirrored", header.mirrored}, {"split", split}});
+    inputs_key += "\n" + c.id + "=" + FeaturesHashOf(FeaturesPath(config.output.work, c.id));
+    clip_reports->push_back({c.id, c.source, true, "", {{"rows", c.rows}, {"split", split}}});
+    (sel->is_val[k] ? result->val_clips : result->train_clips) += 1;
   }
-  sel.inputs_sha256 = formats::Sha256Hex(inputs_key + inputs_extra);
-  for (ClipReport& r : report) clip_reports.push_back(std::move(r));
+  sel->inputs_sha256 = formats::Sha256Hex(inputs_key + plan->inputs_extra);
+  for (ClipReport& r : plan->report) clip_reports->push_back(std::move(r));
+  return Status::Ok();
+}
 
-  const Existing existing = options.force ? Existing::kNone : CheckExisting(dir, sel.inputs_sha256, result);
-  // Single build: the statistics over the training split (unless the dataset is complete: then
-  // its stats.h5 has them).
-  if (!options.partitioned()) {
-    stats.kind = "single";
-    if (existing == Existing::kComplete && ReadStatsFile(dir + "/stats.h5", &stats).ok()) {
-      nx = stats.norm_x;
-      ny = stats.norm_y;
-    } else {
-      std::vector<features::ColumnStats> ax(1, features::ColumnStats(x_dim)), ay(1, features::ColumnStats(y_dim));
-      if (Status s = AccumulateStats(config, options, sel, [&](std::size_t k) { return sel.is_val[k] ? -1 : 0; },
-                                     &ax, &ay);
-          !s.ok()) {
-        return s;
-      }
-      stats.x = ax[0];
-      stats.y = ay[0];
-      stats.norm_x = nx = features::MakeNormalisation(stats.x, BlocksOf(sel.layout, "x"), config.stats);
-      stats.norm_y = ny = features::MakeNormalisation(stats.y, BlocksOf(sel.layout, "y"), config.stats);
-      if (stats.x.count == 0) return Status::Error(ErrorKind::kBadInput, "the training split has no rows");
-    }
+// A single build's statistics over the training split (unless the dataset is complete: then its
+// stats.h5 has them).
+Status SingleStatistics(const formats::Config& config, const RunOptions& options, bool complete,
+                        const Selected& sel, ShardPlan* plan) {
+  StatsFile& stats = plan->stats;
+  const int x_dim = stats.x.dims(), y_dim = stats.y.dims();
+  stats.kind = "single";
+  if (complete && ReadStatsFile(plan->dir + "/stats.h5", &stats).ok()) {
+    plan->nx = stats.norm_x;
+    plan->ny = stats.norm_y;
+    return Status::Ok();
   }
-  result->zero_std_x = nx.zero_std_columns;
-  result->zero_std_y = ny.zero_std_columns;
+  std::vector<features::ColumnStats> ax(1, features::ColumnStats(x_dim)), ay(1, features::ColumnStats(y_dim));
+  if (Status s = AccumulateStats(config, options, sel, [&](std::size_t k) { return sel.is_val[k] ? -1 : 0; }, &ax, &ay);
+      !s.ok()) {
+    return s;
+  }
+  stats.x = ax[0];
+  stats.y = ay[0];
+  stats.norm_x = plan->nx = features::MakeNormalisation(stats.x, LayoutBlocks(sel.layout, "x"), config.stats);
+  stats.norm_y = plan->ny = features::MakeNormalisation(stats.y, LayoutBlocks(sel.layout, "y"), config.stats);
+  if (stats.x.count == 0) return Status::Error(ErrorKind::kBadInput, "the training split has no rows");
+  return Status::Ok();
+}
 
-  // The work directory's report gets the shard stage's part (every run); OUT/report.json is a
-  // copy of it, written with the dataset.
+// The work directory's report gets the shard stage's part (every run); OUT/report.json is a
+// copy of it, written with the dataset.
+Status ReportShards(const formats::Config& config, const RunOptions& options, const Selected& sel,
+                    const ShardPlan& plan, const std::vector<ClipReport>& clip_reports, const ShardResult& result) {
   std::int64_t train_rows = 0, val_rows = 0;
   std::set<std::string> val_groups;
   for (std::size_t k = 0; k < sel.clips.size(); ++k) {
     (sel.is_val[k] ? val_rows : train_rows) += sel.clips[k]->rows;
-    if (sel.is_val[k]) val_groups.insert(OriginalId(ids[k]));
+    if (sel.is_val[k]) val_groups.insert(OriginalId(plan.ids[k]));
   }
   const nlohmann::json summary = {{"train_rows", train_rows}, {"val_rows", val_rows},
-                                  {"train_clips", result->train_clips}, {"val_clips", result->val_clips},
-                                  {"groups", groups.size()}, {"val_groups", val_groups.size()},
-                                  {"zero_std_x", result->zero_std_x}, {"zero_std_y", result->zero_std_y}};
-  if (Status s = MergeReport(WorkReportPath(config, options), "shards", summary, clip_reports, false); !s.ok()) {
-    return s;
-  }
+                                  {"train_clips", result.train_clips}, {"val_clips", result.val_clips},
+                                  {"groups", plan.groups.size()}, {"val_groups", val_groups.size()},
+                                  {"zero_std_x", result.zero_std_x}, {"zero_std_y", result.zero_std_y}};
+  return MergeReport(WorkReportPath(config, options), "shards", summary, clip_reports, false);
+}
 
+// Writes what `existing` lacks: nothing when complete; around intact shards, the statistics, the
+// report and the manifest; else the whole dataset.
+Status WriteWhatIsMissing(const formats::Config& config, const RunOptions& options, Existing existing,
+                          const Selected& sel, ShardPlan* plan, ShardResult* result) {
   if (existing == Existing::kComplete) {
     result->up_to_date = true;
-    result->seconds = SecondsSince(start);
     return Status::Ok();
   }
+  const std::string& dir = plan->dir;
   // From here on the directory is incomplete: the manifest goes first, and comes back last.
+  std::error_code ec;
   fs::remove(dir + "/manifest.json", ec);
   if (!options.partitioned()) {
-    if (Status s = WriteStatsFile(dir + "/stats.h5", stats); !s.ok()) return s;
-    if (Status s = formats::Sha256File(dir + "/stats.h5", &stats_sha); !s.ok()) return s;
+    if (Status s = WriteStatsFile(dir + "/stats.h5", plan->stats); !s.ok()) return s;
+    if (Status s = formats::Sha256File(dir + "/stats.h5", &plan->stats_sha); !s.ok()) return s;
   }
   if (existing == Existing::kShardsIntact) {
     // The shards are this build's (same inputs, sizes as listed): only what is around them is
@@ -922,131 +677,62 @@ Status RunShards(const formats::Config& config, const RunOptions& options,
     for (const ShardInfo& s : result->shards) listed.insert(s.name);
     result->stale_removed = RemoveStaleShards(dir, listed);
     if (Status s = WriteDatasetReport(WorkReportPath(config, options), dir); !s.ok()) return s;
-    if (Status s = WriteManifest(dir, sel, stats_name, stats_sha, *result); !s.ok()) return s;
+    if (Status s = WriteDatasetManifest(dir, sel, plan->stats_name, plan->stats_sha, *result); !s.ok()) return s;
     result->up_to_date = true;
     result->repaired = true;
+    return Status::Ok();
+  }
+  return WriteDataset(config, options, dir, sel, plan->nx, plan->ny, plan->stats_name, plan->stats_sha, result);
+}
+
+// The steps of RunShards up to the writing, for a directory with clips.
+Status PlanAndWrite(const formats::Config& config, const RunOptions& options, Selected* sel, ShardPlan* plan,
+                    ShardResult* result) {
+  if (Status s = PrepareSelection(config, sel, plan, result); !s.ok()) return s;
+  if (!options.partitioned()) {
+    // Decided over the clips that have rows: a skipped clip takes no validation slot.
+    sel->is_val = SplitClips(plan->ids, config.output.val_fraction, config.output.seed);
+    const std::size_t n_val = ValidationGroupCount(plan->groups.size(), config.output.val_fraction);
+    plan->stats.val_groups.assign(plan->groups.begin(), plan->groups.begin() + static_cast<std::ptrdiff_t>(n_val));
+  } else {
+    if (Status s = PartitionStatistics(config, options, sel, plan, result); !s.ok() || result->awaiting_merge) return s;
+  }
+  std::vector<ClipReport> clip_reports;
+  if (Status s = MakeClipTable(config, sel, plan, &clip_reports, result); !s.ok()) return s;
+  const Existing existing = options.force ? Existing::kNone : CheckExisting(plan->dir, sel->inputs_sha256, result);
+  if (!options.partitioned()) {
+    if (Status s = SingleStatistics(config, options, existing == Existing::kComplete, *sel, plan); !s.ok()) return s;
+  }
+  result->zero_std_x = plan->nx.zero_std_columns;
+  result->zero_std_y = plan->ny.zero_std_columns;
+  if (Status s = ReportShards(config, options, *sel, *plan, clip_reports, *result); !s.ok()) return s;
+  return WriteWhatIsMissing(config, options, existing, *sel, plan, result);
+}
+
+}  // namespace
+
+Status RunShards(const formats::Config& config, const RunOptions& options,
+                 const std::vector<FeaturedClip>& featured, ShardResult* result) {
+  const auto start = std::chrono::steady_clock::now();
+  *result = ShardResult{};
+  if (options.threads > 0) omp_set_num_threads(options.threads);
+  ShardPlan plan;
+  plan.dir = options.partitioned() ? config.output.dir + "/" + PartitionName(options) : config.output.dir;
+  result->dir = plan.dir;
+  result->temporary_removed = RemoveLeftovers(config, options, plan.dir);
+  Selected sel;
+  if (Status s = SelectClips(featured, options, &sel, &plan, result); !s.ok()) return s;
+  if (sel.clips.empty()) {
+    if (!options.partitioned()) return Status::Error(ErrorKind::kBadInput, "no clip has rows: nothing to shard");
+    // A partition the hash gave no clip with rows: nothing to shard.
+    result->empty_partition = true;
+    if (Status s = WriteEmptyPartial(config, options, plan.dir); !s.ok()) return s;
     result->seconds = SecondsSince(start);
     return Status::Ok();
   }
-  if (Status s = WriteDataset(config, options, dir, sel, nx, ny, stats_name, stats_sha, result); !s.ok()) return s;
-  result->seconds = SecondsSince(start);
-  return Status::Ok();
-}
-
-Status MergeStats(const std::string& out_dir, const std::vector<std::string>& part_dirs, MergeResult* result) {
-  *result = MergeResult{};
-  std::vector<std::string> dirs = part_dirs;
-  std::sort(dirs.begin(), dirs.end());  // a fixed order, whatever order the shell gives
-  dirs.erase(std::unique(dirs.begin(), dirs.end()), dirs.end());
-  if (dirs.empty()) return Status::Error(ErrorKind::kConfig, "merge-stats: no partition directories given");
-
-  // Pass 1: the partitions, their groups, and the split over all of them.
-  StatsFile first;
-  std::string first_path;
-  int count = 0;
-  std::map<int, std::string> path_of_index;
-  std::vector<std::string> all_groups, shas;
-  std::map<std::string, std::string> part_of_group;
-  for (const std::string& d : dirs) {
-    StatsFile part;
-    const std::string path = d + "/stats.h5";
-    if (Status s = ReadStatsFile(path, &part); !s.ok()) return s;
-    if (part.kind != "partial") {
-      return Status::Error(ErrorKind::kBadInput, path + ": expected partial statistics of a --partition build, found '" +
-                                                     part.kind + "'");
-    }
-    if (part.partition.size() != 2 || part.partition[1] < 2 || part.partition[0] < 0 ||
-        part.partition[0] >= part.partition[1]) {
-      return Status::Error(ErrorKind::kBadInput, path + ": has no valid partition attribute (I, N)");
-    }
-    if (count == 0) count = part.partition[1];
-    if (part.partition[1] != count) {
-      return Status::Error(ErrorKind::kBadInput, path + ": partition " + std::to_string(part.partition[0]) + "/" +
-                                                     std::to_string(part.partition[1]) + " of another partitioning than " +
-                                                     path_of_index.begin()->second + " (of " + std::to_string(count) + ")");
-    }
-    if (!path_of_index.emplace(part.partition[0], path).second) {
-      return Status::Error(ErrorKind::kBadInput, path + ": partition " + std::to_string(part.partition[0]) + "/" +
-                                                     std::to_string(count) + " is also " + path_of_index[part.partition[0]]);
-    }
-    if (!part.layout_json.empty()) {  // empty partitions have no layout
-      if (first_path.empty()) {
-        first = part;
-        first_path = path;
-      } else if (part.layout_json != first.layout_json || part.config_toml != first.config_toml) {
-        return Status::Error(ErrorKind::kBadInput, path + ": its layout or config differs from " + first_path + "'s");
-      }
-    }
-    for (const std::string& g : part.groups) {
-      if (!part_of_group.emplace(g, path).second) {
-        return Status::Error(ErrorKind::kBadInput, path + ": group " + g + " is also in " + part_of_group[g]);
-      }
-      all_groups.push_back(g);
-    }
-    std::string sha;
-    if (Status s = formats::Sha256File(path, &sha); !s.ok()) return s;
-    shas.push_back(sha);
-  }
-  for (int i = 0; i < count; ++i) {
-    if (!path_of_index.count(i)) {
-      return Status::Error(ErrorKind::kBadInput, "merge-stats: partition " + std::to_string(i) + "/" +
-                                                     std::to_string(count) + " is missing (give every part-I-of-" +
-                                                     std::to_string(count) + " directory)");
-    }
-  }
-  if (first_path.empty()) return Status::Error(ErrorKind::kBadInput, "merge-stats: no partition has rows");
-  formats::Config config;
-  if (Status s = formats::LoadConfig(first.config_toml, first_path + " (config attribute)", &config); !s.ok()) {
-    return s;
-  }
-  const std::vector<std::string> groups = GroupsByKey(all_groups, config.output.seed);
-  const std::size_t n_val = ValidationGroupCount(groups.size(), config.output.val_fraction);
-  const std::set<std::string> val(groups.begin(), groups.begin() + static_cast<std::ptrdiff_t>(n_val));
-
-  // Pass 2: every partition's training statistics and its candidates that are training, in the
-  // sorted order of the directories, each partition's candidates in key order.
-  StatsFile merged;
-  merged.kind = "merged";
-  merged.layout_json = first.layout_json;
-  merged.config_toml = first.config_toml;
-  merged.x = features::ColumnStats(first.x.dims());
-  merged.y = features::ColumnStats(first.y.dims());
-  merged.parts = shas;
-  std::size_t val_found = 0;
-  for (const std::string& d : dirs) {
-    StatsFile part;
-    const std::string path = d + "/stats.h5";
-    if (Status s = ReadStatsFile(path, &part); !s.ok()) return s;
-    if (part.layout_json.empty()) continue;
-    merged.x.Merge(part.x);
-    merged.y.Merge(part.y);
-    for (std::size_t k = 0; k < part.candidates.size(); ++k) {
-      if (val.count(part.candidates[k])) {
-        ++val_found;
-        continue;
-      }
-      merged.x.Merge(part.candidate_x[k]);
-      merged.y.Merge(part.candidate_y[k]);
-    }
-  }
-  if (val_found != val.size()) {
-    return Status::Error(ErrorKind::kInternal, "merge-stats: " + std::to_string(val.size() - val_found) +
-                                                   " validation groups are not among the partitions' candidates");
-  }
-  if (merged.x.count == 0) return Status::Error(ErrorKind::kBadInput, "merge-stats: the training split has no rows");
-  const nlohmann::json lj = nlohmann::json::parse(merged.layout_json, nullptr, false);
-  merged.norm_x = features::MakeNormalisation(merged.x, BlocksOf(lj, "x"), config.stats);
-  merged.norm_y = features::MakeNormalisation(merged.y, BlocksOf(lj, "y"), config.stats);
-  merged.val_groups.assign(groups.begin(), groups.begin() + static_cast<std::ptrdiff_t>(n_val));
-  std::error_code ec;
-  fs::create_directories(out_dir, ec);
-  RemoveTemporaryFiles(out_dir, [](const std::string& base) { return base == "stats.h5"; });
-  if (Status s = WriteStatsFile(out_dir + "/stats.h5", merged); !s.ok()) return s;
-  result->parts = static_cast<int>(dirs.size());
-  result->groups = static_cast<int>(groups.size());
-  result->val_groups = static_cast<int>(n_val);
-  result->train_rows = static_cast<std::int64_t>(merged.x.count);
-  return Status::Ok();
+  const Status s = PlanAndWrite(config, options, &sel, &plan, result);
+  if (s.ok()) result->seconds = SecondsSince(start);
+  return s;
 }
 
 }  // namespace mocapforge::pipeline
