@@ -10,10 +10,11 @@ add_library(mocapforge_features STATIC
   layout.cc
   rows.cc
   norm_stats.cc
+  joint_names.cc
   profile.cc
+  profile_infer.cc
   gait.cc
 )
 target_link_libraries(mocapforge_features
   PUBLIC mocapforge_formats Eigen3::Eigen)
-target_link_libraries(mocapforge_features PRIVATE tomlplusplus::tomlplusplus)
 target_link_libraries(mocapforge_features PRIVATE nlohmann_json::nlohmann_json)

@@ -1,6 +1,7 @@
 // Skeleton profiles (DESIGN.md section 2): which joints play the roles that features need
 // (root position, facing, contacts, head height), the left/right mirror map and the coarse
-// groups, inferred from joint names and the kinematic tree or read from a profile TOML.
+// groups, inferred from joint names and the kinematic tree (profile_infer.cc) or read from a
+// profile file (formats/profile_file.h parses the TOML; ResolveProfile applies it here).
 // Nothing here looks at OFFSET directions. Pure functions on value types: thread-safe.
 // The inference rules and the coarse-group defaults are documented in docs/profiles.md.
 #pragma once
@@ -12,12 +13,15 @@
 #include <string_view>
 #include <vector>
 
+#include "features/joint_names.h"
 #include "features/skeleton.h"
+#include "formats/profile_file.h"
 #include "formats/status.h"
 
 namespace mocapforge::features {
 
-// The roles, in the order of the [roles] table. RoleKey() gives the profile key.
+// The roles, in the order of the [roles] table (formats::kProfileRoleKeys). RoleKey() gives
+// the profile key.
 enum class Role : std::uint8_t {
   kHips = 0,
   kLeftHip,
@@ -31,6 +35,7 @@ enum class Role : std::uint8_t {
   kRightToe,
 };
 inline constexpr int kRoleCount = 10;
+static_assert(kRoleCount == static_cast<int>(formats::kProfileRoleCount));
 inline constexpr std::array<Role, kRoleCount> kAllRoles = {
     Role::kHips, Role::kLeftHip,  Role::kRightHip,  Role::kLeftShoulder, Role::kRightShoulder,
     Role::kHead, Role::kLeftHeel, Role::kRightHeel, Role::kLeftToe,      Role::kRightToe};
@@ -82,15 +87,7 @@ struct Profile {
   bool operator==(const Profile& other) const;
 };
 
-// Side of a joint name from its tokens: Left/Right, L/R, l/r as a whole token, split at
-// separators (space _ . - :), camelCase and letter/digit boundaries, with any namespace
-// prefix ("mixamorig:", "a|b|") removed. "Lower", "Leg", "Root" never read as L or R.
-enum class Side : std::uint8_t { kCentre = 0, kLeft, kRight };
-Side SideOfName(std::string_view joint_name);
-// The name with its side token swapped in place, keeping its case ("LeftArm" ->
-// "RightArm", "Hip_L" -> "Hip_R", "l_hip" -> "r_hip", "Bip01 L Thigh" -> "Bip01 R Thigh").
-// Empty for a centre name.
-std::string MirrorName(std::string_view joint_name);
+// Side, SideOfName and MirrorName: features/joint_names.h.
 
 // Infers roles, mirror pairs and coarse groups from joint names and the kinematic tree only.
 // A role that cannot be found is a kBadInput error naming every missing role and its key:
@@ -103,30 +100,15 @@ Status InferProfile(const Skeleton& skeleton, Profile* out);
 // passes; use it on hand-built ones).
 Status CheckProfile(const Profile& profile, const Skeleton& skeleton);
 
-// A profile file as written, before it meets a skeleton. Names keep their file positions
-// so that errors found against a skeleton still point into the file.
-struct ProfileName {
-  std::string name;
-  std::uint32_t line = 0;  // 1-based; 0 when not from a file
-  std::uint32_t column = 0;
-};
-struct ProfileSpec {
-  std::string source;                                        // file name for messages
-  std::array<std::optional<ProfileName>, kRoleCount> roles;  // by Role; unset = inferred
-  bool has_mirror = false;                                   // [mirror] present
-  ProfileName mirror_table;                                  // position of [mirror]
-  std::vector<std::array<ProfileName, 2>> mirror_pairs;
-  bool has_coarse = false;  // [[coarse]] present
-  struct Group {
-    ProfileName name;
-    std::vector<ProfileName> joints;    // members
-    std::vector<ProfileName> subtrees;  // members with every descendant not listed elsewhere
-  };
-  std::vector<Group> coarse;
-};
+// A profile file as written, before it meets a skeleton (formats/profile_file.h): names keep
+// their file positions so that errors found against a skeleton still point into the file.
+// spec.roles is indexed by Role.
+using ProfileName = formats::ProfileName;
+using ProfileSpec = formats::ProfileFile;
 
-// Parses profile TOML (schema in docs/profiles.md). Syntax and schema errors are kConfig with
-// "source:line:column: ...". Needs no skeleton: parse once per run, resolve per clip.
+// Parses profile TOML (formats::ParseProfileFile; schema in docs/profiles.md). Syntax and
+// schema errors are kConfig with "source:line:column: ...". Needs no skeleton: parse once per
+// run, resolve per clip.
 Status ParseProfileSpec(std::string_view text, std::string_view source, ProfileSpec* out);
 
 // Applies a parsed profile to a skeleton. Roles, pairs and groups the file gives are used as

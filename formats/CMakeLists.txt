@@ -3,6 +3,8 @@ add_library(mocapforge_formats STATIC
   heightmap.cc obj_mesh.cc
   status.cc
   config.cc
+  profile_file.cc
+  toml_text.cc
   bvh_reader.cc
   bvh_writer.cc
   file_io.cc
@@ -20,5 +22,5 @@ target_link_libraries(mocapforge_formats PRIVATE ZLIB::ZLIB)
 # sha256.cc hashes with libcrypto (Debian libssl-dev; sha256.h says why).
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 target_link_libraries(mocapforge_formats PRIVATE OpenSSL::Crypto)
-# toml++ stays inside config.cc.
+# toml++ stays inside the TOML readers (config.cc, profile_file.cc).
 target_link_libraries(mocapforge_formats PRIVATE tomlplusplus::tomlplusplus)
