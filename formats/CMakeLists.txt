@@ -3,6 +3,8 @@ add_library(mocapforge_formats STATIC
   heightmap.cc obj_mesh.cc
   status.cc
   config.cc
+  config_check.cc
+  config_write.cc
   profile_file.cc
   toml_text.cc
   bvh_reader.cc

@@ -1,3 +1,5 @@
+// Reading a config: toml++ parses the text, the Loader walks the tree once, recording every
+// key's position and collecting every problem (config.h: LoadConfig, LoadConfigFile).
 #include "formats/config.h"
 
 #include <algorithm>
@@ -14,326 +16,15 @@
 
 #include <toml++/toml.h>
 
+#include "formats/config_schema.h"
 #include "formats/file_io.h"
+#include "formats/toml_node.h"
+#include "formats/toml_text.h"
 
 namespace mocapforge::formats {
 namespace {
 
-// ---------------------------------------------------------------------------------------------
-// Names and enum spellings.
-
-template <class E>
-struct EnumName {
-  std::string_view name;
-  E value;
-};
-
-constexpr std::array<EnumName<UpAxis>, 2> kUpAxes{{{"y", UpAxis::kY}, {"z", UpAxis::kZ}}};
-constexpr std::array<EnumName<GaitClass>, 5> kGaits{{{"stand", GaitClass::kStand},
-                                                     {"walk", GaitClass::kWalk},
-                                                     {"jog", GaitClass::kJog},
-                                                     {"jump", GaitClass::kJump},
-                                                     {"crouch", GaitClass::kCrouch}}};
-constexpr std::array<EnumName<TerrainMode>, 2> kTerrainModes{
-    {{"flat", TerrainMode::kFlat}, {"fit", TerrainMode::kFit}}};
-constexpr std::array<EnumName<Layout>, 2> kLayouts{{{"mcst", Layout::kMcst}, {"pfnn", Layout::kPfnn}}};
-constexpr std::array<EnumName<RotationEncoding>, 3> kRotations{{{"log", RotationEncoding::kLog},
-                                                                {"quat", RotationEncoding::kQuat},
-                                                                {"6d", RotationEncoding::k6d}}};
-constexpr std::array<EnumName<PastFrame>, 2> kPastFrames{
-    {{"own", PastFrame::kOwn}, {"current", PastFrame::kCurrent}}};
-constexpr std::array<EnumName<StdMode>, 2> kStdModes{
-    {{"block_mean", StdMode::kBlockMean}, {"per_dim", StdMode::kPerDim}}};
-
-template <class E, std::size_t N>
-std::string_view NameOf(const std::array<EnumName<E>, N>& names, E value) {
-  for (const auto& n : names) {
-    if (n.value == value) return n.name;
-  }
-  return "?";
-}
-
-// `"a", "b", "c"`
-template <class E, std::size_t N>
-std::string AllowedList(const std::array<EnumName<E>, N>& names) {
-  std::string text;
-  for (std::size_t i = 0; i < N; ++i) {
-    if (i > 0) text += ", ";
-    text += '"';
-    text.append(names[i].name);
-    text += '"';
-  }
-  return text;
-}
-
-// Keys of every table, in the order ToToml writes them.
-constexpr std::array<std::string_view, 6> kInputKeys{"files", "profile", "scale", "up", "fps",
-                                                     "mirror"};
-constexpr std::array<std::string_view, 9> kLabelsKeys{
-    "contact_velocity", "contact_height", "contact_velocity_toe", "contact_height_toe",
-    "hysteresis",       "min_contact_s",  "min_gap_s",            "gait",
-    "gait_overrides"};
-constexpr std::array<std::string_view, 10> kTerrainKeys{
-    "mode", "sources",          "variants", "patch_count",  "patch_size_m",
-    "seed", "flat_threshold_m", "cell_m",   "height_scale", "generated"};
-constexpr std::array<std::string_view, 4> kFeaturesKeys{"layout", "past_frames", "rotation",
-                                                        "past_relative_to"};
-constexpr std::array<std::string_view, 5> kStatsKeys{"std_mode", "joint_weight", "other_weight",
-                                                     "min_std", "blocks"};
-constexpr std::array<std::string_view, 2> kBlockKeys{"std_mode", "weight"};
-constexpr std::array<std::string_view, 8> kOutputKeys{"dir",         "work",         "shard_rows",
-                                                      "chunk_rows",  "compression",  "shuffle_rows",
-                                                      "val_fraction", "seed"};
-
-struct TableKeys {
-  std::string_view table;
-  const std::string_view* keys;
-  std::size_t count;
-};
-constexpr std::array<TableKeys, 6> kTables{{
-    {"input", kInputKeys.data(), kInputKeys.size()},
-    {"labels", kLabelsKeys.data(), kLabelsKeys.size()},
-    {"terrain", kTerrainKeys.data(), kTerrainKeys.size()},
-    {"features", kFeaturesKeys.data(), kFeaturesKeys.size()},
-    {"stats", kStatsKeys.data(), kStatsKeys.size()},
-    {"output", kOutputKeys.data(), kOutputKeys.size()},
-}};
-
-constexpr int kMaxVariants = 65535;            // /terrain is uint16 in the shards
-constexpr int kMaxPatchCount = 10'000'000;
-constexpr int kMaxPastFrame = 100'000;
-constexpr int kCompressionLevelForTrue = 4;    // h5py's default gzip level
-constexpr std::uint64_t kMaxSeed = static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max());
-
-// ---------------------------------------------------------------------------------------------
-// Formatting.
-
-// Shortest text that reads back to the same double.
-std::string FormatNumber(double v) {
-  if (std::isnan(v)) return "nan";
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  std::array<char, 64> buf{};
-  const auto [end, ec] = std::to_chars(buf.data(), buf.data() + buf.size(), v);
-  if (ec != std::errc()) return "?";
-  return std::string(buf.data(), end);
-}
-
-// A TOML float literal: always has a '.' or an exponent.
-std::string TomlFloat(double v) {
-  std::string text = FormatNumber(v);
-  if (text.find_first_of(".en") == std::string::npos) text += ".0";
-  return text;
-}
-
-bool IsBareKey(std::string_view key) {
-  if (key.empty()) return false;
-  return std::all_of(key.begin(), key.end(), [](char c) {
-    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
-           c == '_' || c == '-';
-  });
-}
-
-// A TOML basic string with escapes.
-std::string TomlString(std::string_view s) {
-  std::string text;
-  text.reserve(s.size() + 2);
-  text += '"';
-  for (const char ch : s) {
-    const auto c = static_cast<unsigned char>(ch);
-    switch (ch) {
-      case '"': text += "\\\""; break;
-      case '\\': text += "\\\\"; break;
-      case '\b': text += "\\b"; break;
-      case '\t': text += "\\t"; break;
-      case '\n': text += "\\n"; break;
-      case '\f': text += "\\f"; break;
-      case '\r': text += "\\r"; break;
-      default:
-        if (c < 0x20 || c == 0x7f) {
-          static constexpr char kHex[] = "0123456789ABCDEF";
-          text += "\\u00";
-          text += kHex[c >> 4];
-          text += kHex[c & 15];
-        } else {
-          text += ch;
-        }
-    }
-  }
-  text += '"';
-  return text;
-}
-
-std::string TomlKey(std::string_view key) {
-  return IsBareKey(key) ? std::string(key) : TomlString(key);
-}
-
-// "labels.gait_overrides" + "walk*.bvh" -> labels.gait_overrides."walk*.bvh"
-std::string KeyPath(std::string_view prefix, std::string_view key) {
-  std::string path(prefix);
-  if (!path.empty()) path += '.';
-  path += TomlKey(key);
-  return path;
-}
-
-std::string IndexPath(std::string_view path, std::size_t i) {
-  return std::string(path) + "[" + std::to_string(i) + "]";
-}
-
-// ---------------------------------------------------------------------------------------------
-// Range checks shared by Config::Check() and LoadConfig.
-
-struct Issue {
-  std::string path;     // key path the problem is about, e.g. "labels.contact_velocity"
-  std::string message;  // "expected ..., got ..."
-  std::string alt;      // another key to locate the problem by when `path` is not in the file
-};
-
-class Issues {
- public:
-  void Add(std::string path, std::string message, std::string alt = {}) {
-    list_.push_back({std::move(path), std::move(message), std::move(alt)});
-  }
-  const std::vector<Issue>& list() const { return list_; }
-
- private:
-  std::vector<Issue> list_;
-};
-
-// value > 0, finite.
-void CheckPositive(Issues* issues, const char* path, double v, const char* unit) {
-  if (std::isfinite(v) && v > 0.0) return;
-  std::string message = "expected a number > 0";
-  if (*unit != '\0') message = message + " (" + unit + ")";
-  issues->Add(path, message + ", got " + FormatNumber(v));
-}
-
-// value >= 0, finite.
-void CheckNonNegative(Issues* issues, const char* path, double v, const char* unit) {
-  if (std::isfinite(v) && v >= 0.0) return;
-  issues->Add(path, std::string("expected a number >= 0 (") + unit + "), got " + FormatNumber(v));
-}
-
-void CheckIntRange(Issues* issues, const std::string& path, std::int64_t v, std::int64_t lo,
-                   std::int64_t hi) {
-  if (v >= lo && v <= hi) return;
-  std::string message = "expected an integer ";
-  if (hi == std::numeric_limits<std::int64_t>::max()) {
-    message += ">= " + std::to_string(lo);
-  } else {
-    message += "in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
-  }
-  issues->Add(path, message + ", got " + std::to_string(v));
-}
-
-void CheckSeed(Issues* issues, const char* path, std::uint64_t seed) {
-  if (seed <= kMaxSeed) return;
-  issues->Add(path, "expected an integer in [0, 2^63), got " + std::to_string(seed));
-}
-
-void CheckPathList(Issues* issues, const char* path, const std::vector<std::string>& list,
-                   const char* what) {
-  for (std::size_t i = 0; i < list.size(); ++i) {
-    if (list[i].empty()) issues->Add(IndexPath(path, i), std::string("expected a non-empty ") + what);
-  }
-}
-
-void CheckRanges(const Config& c, Issues* issues) {
-  const InputConfig& in = c.input;
-  if (in.files.empty()) {
-    issues->Add("input.files", "expected at least one glob, e.g. files = [\"captures/*.bvh\"]");
-  }
-  CheckPathList(issues, "input.files", in.files, "glob");
-  if (in.profile.empty()) {
-    issues->Add("input.profile", "expected \"auto\" or a path to a profile TOML, got \"\"");
-  }
-  if (in.scale && !(std::isfinite(*in.scale) && *in.scale > 0.0)) {
-    issues->Add("input.scale", "expected \"auto\" or a number > 0 (file units -> metres), got " +
-                                   FormatNumber(*in.scale));
-  }
-  if (!(std::isfinite(in.fps) && in.fps > 0.0 && in.fps <= 1000.0)) {
-    issues->Add("input.fps", "expected a number in (0, 1000] (frames/s), got " + FormatNumber(in.fps));
-  }
-
-  const LabelsConfig& lb = c.labels;
-  CheckPositive(issues, "labels.contact_velocity", lb.contact_velocity_mps, "m/s");
-  CheckPositive(issues, "labels.contact_height", lb.contact_height_m, "m");
-  if (lb.contact_velocity_toe_mps) {
-    CheckPositive(issues, "labels.contact_velocity_toe", *lb.contact_velocity_toe_mps, "m/s");
-  }
-  if (lb.contact_height_toe_m) {
-    CheckPositive(issues, "labels.contact_height_toe", *lb.contact_height_toe_m, "m");
-  }
-  if (!(std::isfinite(lb.hysteresis) && lb.hysteresis >= 1.0)) {
-    issues->Add("labels.hysteresis", "expected a number >= 1 (ratio), got " + FormatNumber(lb.hysteresis));
-  }
-  CheckNonNegative(issues, "labels.min_contact_s", lb.min_contact_s, "s");
-  CheckNonNegative(issues, "labels.min_gap_s", lb.min_gap_s, "s");
-  std::set<std::string_view> patterns;
-  for (const GaitOverride& o : lb.gait_overrides) {
-    const std::string path = KeyPath("labels.gait_overrides", o.pattern);
-    if (o.pattern.empty()) issues->Add(path, "expected a non-empty glob");
-    if (!patterns.insert(o.pattern).second) issues->Add(path, "duplicate glob");
-  }
-
-  const TerrainConfig& tr = c.terrain;
-  CheckPathList(issues, "terrain.sources", tr.sources, "path");
-  CheckIntRange(issues, "terrain.variants", tr.variants, 1, kMaxVariants);
-  CheckIntRange(issues, "terrain.patch_count", tr.patch_count, 1, kMaxPatchCount);
-  if (tr.variants >= 1 && tr.patch_count >= 1 && tr.variants > tr.patch_count) {
-    issues->Add("terrain.variants",
-                "expected at most terrain.patch_count (" + std::to_string(tr.patch_count) +
-                    ") variants, got " + std::to_string(tr.variants),
-                "terrain.patch_count");
-  }
-  CheckPositive(issues, "terrain.patch_size_m", tr.patch_size_m, "m");
-  CheckSeed(issues, "terrain.seed", tr.seed);
-  CheckNonNegative(issues, "terrain.flat_threshold_m", tr.flat_threshold_m, "m");
-  CheckPositive(issues, "terrain.cell_m", tr.cell_m, "m");
-  CheckPositive(issues, "terrain.height_scale", tr.height_scale, "m");
-  CheckIntRange(issues, "terrain.generated", tr.generated, 1, 1000);
-
-  const FeaturesConfig& ft = c.features;
-  if (ft.past_frames.empty()) {
-    issues->Add("features.past_frames",
-                "expected a non-empty array of frame offsets >= 1, e.g. [1, 10, 20, 30, 40]");
-  }
-  for (std::size_t i = 0; i < ft.past_frames.size(); ++i) {
-    const int k = ft.past_frames[i];
-    const std::string path = IndexPath("features.past_frames", i);
-    if (k < 1 || k > kMaxPastFrame) {
-      CheckIntRange(issues, path, k, 1, kMaxPastFrame);
-    } else if (i > 0 && k <= ft.past_frames[i - 1]) {
-      issues->Add(path, "expected strictly increasing frame offsets, got " + std::to_string(k) +
-                            " after " + std::to_string(ft.past_frames[i - 1]));
-    }
-  }
-
-  const StatsConfig& st = c.stats;
-  CheckPositive(issues, "stats.joint_weight", st.joint_weight, "");
-  CheckPositive(issues, "stats.other_weight", st.other_weight, "");
-  CheckPositive(issues, "stats.min_std", st.min_std, "");
-  std::set<std::string_view> blocks;
-  for (const BlockNormConfig& b : st.blocks) {
-    const std::string path = KeyPath("stats.blocks", b.block);
-    if (b.block.empty()) issues->Add(path, "expected a non-empty block name");
-    if (!blocks.insert(b.block).second) issues->Add(path, "duplicate block");
-    if (b.weight) CheckPositive(issues, (path + ".weight").c_str(), *b.weight, "");
-  }
-
-  const OutputConfig& out = c.output;
-  if (out.dir.empty()) issues->Add("output.dir", "expected a non-empty path");
-  if (out.work.empty()) issues->Add("output.work", "expected a non-empty path");
-  CheckIntRange(issues, "output.shard_rows", out.shard_rows, 1, std::numeric_limits<std::int64_t>::max());
-  CheckIntRange(issues, "output.chunk_rows", out.chunk_rows, 0, std::numeric_limits<std::int64_t>::max());
-  if (out.compression_level < 0 || out.compression_level > 9) {
-    issues->Add("output.compression", "expected false, true or a gzip level in [0, 9], got " +
-                                          std::to_string(out.compression_level));
-  }
-  if (!(std::isfinite(out.val_fraction) && out.val_fraction >= 0.0 && out.val_fraction < 1.0)) {
-    issues->Add("output.val_fraction", "expected a number in [0, 1), got " + FormatNumber(out.val_fraction));
-  }
-  CheckSeed(issues, "output.seed", out.seed);
-}
+using namespace config_schema;  // the schema is this file's vocabulary
 
 // ---------------------------------------------------------------------------------------------
 // Suggestions for unknown keys.
@@ -412,21 +103,6 @@ Position PositionOf(const toml::source_region& region) {
   return p;
 }
 
-std::string_view TypeName(const toml::node& node) {
-  switch (node.type()) {
-    case toml::node_type::table: return "a table";
-    case toml::node_type::array: return "an array";
-    case toml::node_type::string: return "a string";
-    case toml::node_type::integer: return "an integer";
-    case toml::node_type::floating_point: return "a float";
-    case toml::node_type::boolean: return "a boolean";
-    case toml::node_type::date: return "a date";
-    case toml::node_type::time: return "a time";
-    case toml::node_type::date_time: return "a date-time";
-    case toml::node_type::none: break;
-  }
-  return "nothing";
-}
 
 class Loader {
  public:
@@ -450,10 +126,7 @@ class Loader {
       } else if (ch == '\r') {
         text += "\\r";
       } else if (c < 0x20 || c == 0x7f) {
-        static constexpr char kHex[] = "0123456789ABCDEF";
-        text += "\\u00";
-        text += kHex[c >> 4];
-        text += kHex[c & 15];
+        AppendUnicodeEscape(c, &text);
       } else {
         text += ch;
       }
@@ -473,7 +146,7 @@ class Loader {
     Error(PositionOf(node.source()), path + ": " + std::string(message));
   }
   void TypeError(const toml::node& node, const std::string& path, std::string_view expected) {
-    Error(node, path, "expected " + std::string(expected) + ", got " + std::string(TypeName(node)));
+    Error(node, path, "expected " + std::string(expected) + ", got " + std::string(TomlTypeName(node)));
   }
 
   // Reports keys of `table` that are not in `known`, records the position of every key.
@@ -954,76 +627,7 @@ Status Loader::Finish(const Config& c) {
   return Status::Error(ErrorKind::kConfig, std::move(text));
 }
 
-// ---------------------------------------------------------------------------------------------
-// ToToml helpers.
-
-class TomlWriter {
- public:
-  void Header(std::string_view name) {
-    if (!text_.empty()) text_ += '\n';
-    text_ += '[';
-    text_.append(name);
-    text_ += "]\n";
-  }
-  void Line(std::string_view key, const std::string& value, std::string_view comment = {}) {
-    std::string line = TomlKey(key);
-    line += " = ";
-    line += value;
-    if (!comment.empty()) {
-      if (line.size() < kCommentColumn) line.resize(kCommentColumn, ' ');
-      else line += "  ";
-      line += "# ";
-      line.append(comment);
-    }
-    text_ += line;
-    text_ += '\n';
-  }
-  void Comment(std::string_view comment) {
-    text_ += "# ";
-    text_.append(comment);
-    text_ += '\n';
-  }
-  std::string& text() { return text_; }
-
- private:
-  static constexpr std::size_t kCommentColumn = 34;
-  std::string text_;
-};
-
-std::string StringArray(const std::vector<std::string>& list) {
-  std::string text = "[";
-  for (std::size_t i = 0; i < list.size(); ++i) {
-    if (i > 0) text += ", ";
-    text += TomlString(list[i]);
-  }
-  return text + "]";
-}
-
-std::string Bool(bool b) { return b ? "true" : "false"; }
-
 }  // namespace
-
-// -----------------------------------------------------------------------------------------------
-
-std::string_view ToString(UpAxis v) { return NameOf(kUpAxes, v); }
-std::string_view ToString(GaitClass v) { return NameOf(kGaits, v); }
-std::string_view ToString(TerrainMode v) { return NameOf(kTerrainModes, v); }
-std::string_view ToString(Layout v) { return NameOf(kLayouts, v); }
-std::string_view ToString(RotationEncoding v) { return NameOf(kRotations, v); }
-std::string_view ToString(PastFrame v) { return NameOf(kPastFrames, v); }
-std::string_view ToString(StdMode v) { return NameOf(kStdModes, v); }
-
-Status Config::Check() const {
-  Issues issues;
-  CheckRanges(*this, &issues);
-  if (issues.list().empty()) return Status::Ok();
-  std::string text;
-  for (const Issue& issue : issues.list()) {
-    if (!text.empty()) text += '\n';
-    text += issue.path + ": " + issue.message;
-  }
-  return Status::Error(ErrorKind::kConfig, std::move(text));
-}
 
 Status LoadConfig(std::string_view text, std::string_view source_name, Config* out,
                   const std::string& base_dir) {
@@ -1054,101 +658,4 @@ Status LoadConfigFile(const std::string& path, Config* out) {
   if (dir.empty()) dir = "/";
   return LoadConfig(text, path, out, dir);
 }
-
-std::string ToToml(const Config& c) {
-  TomlWriter w;
-  w.Comment("mocapforge effective config: every key with the value used (docs/config.md).");
-  if (!c.config_dir.empty()) {
-    w.Comment("Paths are resolved against the config directory " + TomlString(c.config_dir) + ".");
-  }
-
-  const InputConfig& in = c.input;
-  w.Header("input");
-  w.Line("files", StringArray(in.files), "globs of BVH files");
-  w.Line("profile", TomlString(in.profile), "\"auto\" or a profile TOML");
-  w.Line("scale", in.scale ? TomlFloat(*in.scale) : "\"auto\"", "file units -> metres, or \"auto\"");
-  w.Line("up", TomlString(ToString(in.up)), "file's up axis: \"y\" or \"z\"");
-  w.Line("fps", TomlFloat(in.fps), "canonical frame rate, frames/s");
-  w.Line("mirror", Bool(in.mirror), "also emit mirrored clips");
-
-  const LabelsConfig& lb = c.labels;
-  w.Header("labels");
-  w.Line("contact_velocity", TomlFloat(lb.contact_velocity_mps), "m/s");
-  w.Line("contact_height", TomlFloat(lb.contact_height_m), "m");
-  if (lb.contact_velocity_toe_mps) {
-    w.Line("contact_velocity_toe", TomlFloat(*lb.contact_velocity_toe_mps), "m/s");
-  } else {
-    w.Comment("contact_velocity_toe unset: the toes use contact_velocity (m/s)");
-  }
-  if (lb.contact_height_toe_m) {
-    w.Line("contact_height_toe", TomlFloat(*lb.contact_height_toe_m), "m");
-  } else {
-    w.Comment("contact_height_toe unset: the toes use contact_height (m)");
-  }
-  w.Line("hysteresis", TomlFloat(lb.hysteresis), "release at threshold x hysteresis");
-  w.Line("min_contact_s", TomlFloat(lb.min_contact_s), "s");
-  w.Line("min_gap_s", TomlFloat(lb.min_gap_s), "s");
-  w.Line("gait", TomlString(lb.gait ? ToString(*lb.gait) : "auto"), "\"auto\" or a gait label");
-  if (lb.gait_overrides.empty()) {
-    w.Line("gait_overrides", "{}", "glob -> gait label");
-  } else {
-    w.Header("labels.gait_overrides");
-    for (const GaitOverride& o : lb.gait_overrides) w.Line(o.pattern, TomlString(ToString(o.gait)));
-  }
-
-  const TerrainConfig& tr = c.terrain;
-  w.Header("terrain");
-  w.Line("mode", TomlString(ToString(tr.mode)), "\"flat\" or \"fit\"");
-  w.Line("sources", StringArray(tr.sources), "heightmaps / meshes; empty: generated");
-  w.Line("variants", std::to_string(tr.variants), "best patches kept per segment");
-  w.Line("patch_count", std::to_string(tr.patch_count), "patches sampled from the sources");
-  w.Line("patch_size_m", TomlFloat(tr.patch_size_m), "m");
-  w.Line("seed", std::to_string(tr.seed));
-  w.Line("flat_threshold_m", TomlFloat(tr.flat_threshold_m), "m");
-  w.Line("cell_m", TomlFloat(tr.cell_m), "m between heightmap samples");
-  w.Line("height_scale", TomlFloat(tr.height_scale), "m per stored unit");
-  w.Line("generated", std::to_string(tr.generated), "procedural maps when sources is empty");
-
-  const FeaturesConfig& ft = c.features;
-  w.Header("features");
-  w.Line("layout", TomlString(ToString(ft.layout)), "\"mcst\" or \"pfnn\"");
-  std::string frames = "[";
-  for (std::size_t i = 0; i < ft.past_frames.size(); ++i) {
-    if (i > 0) frames += ", ";
-    frames += std::to_string(ft.past_frames[i]);
-  }
-  w.Line("past_frames", frames + "]", "frames at the canonical rate");
-  w.Line("rotation", TomlString(ToString(ft.rotation)), "\"log\", \"quat\" or \"6d\"");
-  w.Line("past_relative_to", TomlString(ToString(ft.past_relative_to)), "\"own\" or \"current\"");
-
-  const StatsConfig& st = c.stats;
-  w.Header("stats");
-  w.Line("std_mode", TomlString(ToString(st.std_mode)), "\"block_mean\" or \"per_dim\"");
-  w.Line("joint_weight", TomlFloat(st.joint_weight), "stored std = std / weight");
-  w.Line("other_weight", TomlFloat(st.other_weight));
-  w.Line("min_std", TomlFloat(st.min_std), "smaller std -> 1");
-  if (st.blocks.empty()) {
-    w.Line("blocks", "{}", "per-block std_mode / weight");
-  } else {
-    for (const BlockNormConfig& b : st.blocks) {
-      w.Header("stats.blocks." + TomlKey(b.block));
-      if (b.std_mode) w.Line("std_mode", TomlString(ToString(*b.std_mode)));
-      if (b.weight) w.Line("weight", TomlFloat(*b.weight));
-    }
-  }
-
-  const OutputConfig& out = c.output;
-  w.Header("output");
-  w.Line("dir", TomlString(out.dir), "dataset directory");
-  w.Line("work", TomlString(out.work), "work directory (cache)");
-  w.Line("shard_rows", std::to_string(out.shard_rows), "rows per shard");
-  w.Line("chunk_rows", std::to_string(out.chunk_rows), "HDF5 chunk rows (0 = about 1 MiB per chunk)");
-  w.Line("compression", out.compression_level == 0 ? "false" : std::to_string(out.compression_level),
-         "false or gzip level 1..9");
-  w.Line("shuffle_rows", Bool(out.shuffle_rows));
-  w.Line("val_fraction", TomlFloat(out.val_fraction), "share of clips");
-  w.Line("seed", std::to_string(out.seed));
-  return std::move(w.text());
-}
-
 }  // namespace mocapforge::formats

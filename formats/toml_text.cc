@@ -60,16 +60,20 @@ std::string TomlString(std::string_view s, ControlEscapes escapes) {
     } else if (const char* e = ShortEscape(ch); e != nullptr && escapes == ControlEscapes::kShortForms) {
       text += e;
     } else if (c < 0x20 || c == 0x7f) {
-      static constexpr char kHex[] = "0123456789ABCDEF";
-      text += "\\u00";
-      text += kHex[c >> 4];
-      text += kHex[c & 15];
+      AppendUnicodeEscape(c, &text);
     } else {
       text += ch;
     }
   }
   text += '"';
   return text;
+}
+
+void AppendUnicodeEscape(unsigned char c, std::string* text) {
+  static constexpr char kHex[] = "0123456789ABCDEF";
+  *text += "\\u00";
+  *text += kHex[c >> 4];
+  *text += kHex[c & 15];
 }
 
 std::string TomlKey(std::string_view key) {

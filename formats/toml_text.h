@@ -20,6 +20,8 @@ std::string TomlFloat(double v);
 enum class ControlEscapes : std::uint8_t { kShortForms = 0, kUnicode = 1 };
 // A TOML basic string: quotes and backslashes escaped, control characters per `escapes`.
 std::string TomlString(std::string_view s, ControlEscapes escapes = ControlEscapes::kShortForms);
+// Appends control character `c` as \u00XX.
+void AppendUnicodeEscape(unsigned char c, std::string* text);
 // A bare key when it is one ([A-Za-z0-9_-]+), else a quoted one.
 std::string TomlKey(std::string_view key);
 

@@ -3,7 +3,7 @@
 #   bvh        formats/bvh_reader.cc (+ skeleton, FK and the writer's round trip)
 #   heightmap  formats/heightmap.cc: text grid, PGM, raw float32 (the first byte picks one)
 #   obj        formats/obj_mesh.cc: ParseObj + ValidateTriangleMesh
-#   config     formats/config.cc: LoadConfig from memory, ToToml round trip
+#   config     formats/config*.cc: LoadConfig from memory, ToToml round trip
 #
 # Two builds of each target, so the fuzzers never rot (fast_float / simdjson habit):
 #  - <name>_fuzz_replay, ALWAYS, with the project's compiler and flags (warnings, and the
@@ -120,7 +120,8 @@ else()
   set(_fuzz_toml_flags)
 endif()
 mocapforge_fuzz_target(config
-  SOURCES formats/status.cc formats/config.cc formats/file_io.cc
+  SOURCES formats/status.cc formats/config.cc formats/config_check.cc formats/config_write.cc
+          formats/toml_text.cc formats/file_io.cc
   LIBS mocapforge_formats
   CLANG_FLAGS ${_fuzz_toml_flags}
   CLANG_LIBS ${_fuzz_toml_lib})
