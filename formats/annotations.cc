@@ -320,33 +320,32 @@ Status ParseLabelsCsv(std::string_view text, std::string_view source,
     PlacedInterval p;
     p.line = line.number;
     p.column = Col(fields[0].begin);
+    // Field k as a time in seconds; `what` is "start" or "end".
+    auto seconds = [&](int k, const char* what, double* out) {
+      const std::size_t column = Col(fields[static_cast<std::size_t>(k)].begin);
+      switch (ParseNumber(field_text(k), out)) {
+        case NumberResult::kNotANumber:
+          return BadAt(source, line.number, column,
+                       std::string("expected the ") + what + " time in seconds, found " +
+                           Quote(field_text(k)));
+        case NumberResult::kNotFinite:
+          return BadAt(source, line.number, column,
+                       std::string("expected a finite ") + what + " time in seconds, found " +
+                           Quote(field_text(k)));
+        case NumberResult::kOk:
+          break;
+      }
+      return Status::Ok();
+    };
     double start = 0.0;
-    switch (ParseNumber(field_text(0), &start)) {
-      case NumberResult::kNotANumber:
-        return BadAt(source, line.number, Col(fields[0].begin),
-                     "expected the start time in seconds, found " + Quote(field_text(0)));
-      case NumberResult::kNotFinite:
-        return BadAt(source, line.number, Col(fields[0].begin),
-                     "expected a finite start time in seconds, found " + Quote(field_text(0)));
-      case NumberResult::kOk:
-        break;
-    }
+    if (Status st = seconds(0, "start", &start); !st.ok()) return st;
     if (start < 0.0) {
       return BadAt(source, line.number, Col(fields[0].begin),
                    "expected a non-negative start time in seconds, found " +
                        Quote(field_text(0)));
     }
     double stop = 0.0;
-    switch (ParseNumber(field_text(1), &stop)) {
-      case NumberResult::kNotANumber:
-        return BadAt(source, line.number, Col(fields[1].begin),
-                     "expected the end time in seconds, found " + Quote(field_text(1)));
-      case NumberResult::kNotFinite:
-        return BadAt(source, line.number, Col(fields[1].begin),
-                     "expected a finite end time in seconds, found " + Quote(field_text(1)));
-      case NumberResult::kOk:
-        break;
-    }
+    if (Status st = seconds(1, "end", &stop); !st.ok()) return st;
     if (!(stop > start)) {
       return BadAt(source, line.number, Col(fields[1].begin),
                    "expected an end time greater than the start time " + Number(start) +

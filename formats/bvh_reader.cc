@@ -13,16 +13,13 @@
 
 #include "formats/bvh.h"
 #include "formats/file_io.h"
+#include "formats/text_scan.h"
 
 namespace mocapforge::formats {
 namespace {
 
 constexpr std::string_view kChannelNames[6] = {"Xposition", "Yposition", "Zposition",
                                                "Xrotation", "Yrotation", "Zrotation"};
-
-bool IsHorizontalSpace(char c) { return c == ' ' || c == '\t' || c == '\f' || c == '\v'; }
-bool IsLineEnd(char c) { return c == '\n' || c == '\r'; }
-bool IsSpace(char c) { return IsHorizontalSpace(c) || IsLineEnd(c); }
 
 // ASCII case fold without a libc call per byte (keywords and channel names are ASCII).
 inline char FoldCase(char c) { return (c >= 'A' && c <= 'Z') ? static_cast<char>(c + ('a' - 'A')) : c; }
@@ -72,7 +69,7 @@ class Parser {
     out_->frame_time_s = 0.0;
     out_->channel_count = 0;
 
-    if (end_ - p_ >= 3 && std::memcmp(p_, "\xEF\xBB\xBF", 3) == 0) p_ += 3;  // UTF-8 BOM
+    p_ = SkipUtf8Bom(p_, end_);  // UTF-8 BOM
     line_start_ = p_;
     SkipSpace();
     if (p_ == end_) return ErrorHere("empty file, expected 'HIERARCHY'");
@@ -527,19 +524,18 @@ class Parser {
       line_start = q + 1;
       return q + 1;
     };
+    auto skip_blank_lines = [&] {
+      for (;;) {
+        while (p < end && IsHorizontalSpace(*p)) ++p;
+        if (p >= end || !IsLineEnd(*p)) return;
+        p = next_line(p);
+      }
+    };
     // The frame-time line's end.
     if (p < end) p = next_line(p);
 
     for (std::size_t f = 0; f < frames; ++f) {
-      // Skip blank lines between rows.
-      for (;;) {
-        while (p < end && IsHorizontalSpace(*p)) ++p;
-        if (p < end && IsLineEnd(*p)) {
-          p = next_line(p);
-          continue;
-        }
-        break;
-      }
+      skip_blank_lines();  // between rows
       if (p >= end) {
         return MotionError(p, line, line_start,
                            "unexpected end of file: expected " + std::to_string(frames) +
@@ -579,15 +575,7 @@ class Parser {
         p = next_line(p);
       }
     }
-    // Only white space may follow the last frame.
-    for (;;) {
-      while (p < end && IsHorizontalSpace(*p)) ++p;
-      if (p < end && IsLineEnd(*p)) {
-        p = next_line(p);
-        continue;
-      }
-      break;
-    }
+    skip_blank_lines();  // only white space may follow the last frame
     if (p < end) {
       return MotionError(p, line, line_start,
                          "expected the end of the file after " + std::to_string(frames) +

@@ -14,6 +14,8 @@
 #include <cstring>
 #include <functional>
 #include <optional>
+#include <type_traits>
+#include <utility>
 
 #include "formats/file_io.h"
 
@@ -45,36 +47,23 @@ Status Guard(ErrorKind kind, const std::string& path, const std::string& what,
   }
 }
 
+// The memory type of T and its file-side type. File-side types are fixed little-endian so
+// files are the same on every machine.
 template <typename T>
-const H5::PredType& TypeOf();
-template <>
-const H5::PredType& TypeOf<float>() { return H5::PredType::NATIVE_FLOAT; }
-template <>
-const H5::PredType& TypeOf<double>() { return H5::PredType::NATIVE_DOUBLE; }
-template <>
-const H5::PredType& TypeOf<std::int32_t>() { return H5::PredType::NATIVE_INT32; }
-template <>
-const H5::PredType& TypeOf<std::uint8_t>() { return H5::PredType::NATIVE_UINT8; }
-template <>
-const H5::PredType& TypeOf<std::uint16_t>() { return H5::PredType::NATIVE_UINT16; }
-template <>
-const H5::PredType& TypeOf<std::uint32_t>() { return H5::PredType::NATIVE_UINT32; }
-
-// File-side types are fixed little-endian so files are the same on every machine.
+std::pair<const H5::PredType*, const H5::PredType*> TypesOf() {
+  using H5::PredType;
+  if constexpr (std::is_same_v<T, float>) return {&PredType::NATIVE_FLOAT, &PredType::IEEE_F32LE};
+  else if constexpr (std::is_same_v<T, double>) return {&PredType::NATIVE_DOUBLE, &PredType::IEEE_F64LE};
+  else if constexpr (std::is_same_v<T, std::int32_t>) return {&PredType::NATIVE_INT32, &PredType::STD_I32LE};
+  else if constexpr (std::is_same_v<T, std::uint8_t>) return {&PredType::NATIVE_UINT8, &PredType::STD_U8LE};
+  else if constexpr (std::is_same_v<T, std::uint16_t>) return {&PredType::NATIVE_UINT16, &PredType::STD_U16LE};
+  else if constexpr (std::is_same_v<T, std::uint32_t>) return {&PredType::NATIVE_UINT32, &PredType::STD_U32LE};
+  else static_assert(sizeof(T) == 0, "no HDF5 type for T");
+}
 template <typename T>
-const H5::PredType& FileTypeOf();
-template <>
-const H5::PredType& FileTypeOf<float>() { return H5::PredType::IEEE_F32LE; }
-template <>
-const H5::PredType& FileTypeOf<double>() { return H5::PredType::IEEE_F64LE; }
-template <>
-const H5::PredType& FileTypeOf<std::int32_t>() { return H5::PredType::STD_I32LE; }
-template <>
-const H5::PredType& FileTypeOf<std::uint8_t>() { return H5::PredType::STD_U8LE; }
-template <>
-const H5::PredType& FileTypeOf<std::uint16_t>() { return H5::PredType::STD_U16LE; }
-template <>
-const H5::PredType& FileTypeOf<std::uint32_t>() { return H5::PredType::STD_U32LE; }
+const H5::PredType& TypeOf() { return *TypesOf<T>().first; }
+template <typename T>
+const H5::PredType& FileTypeOf() { return *TypesOf<T>().second; }
 
 // The root group for "" or "/", else the group or dataset named `object` (kept in *holder).
 // (H5Object's destructor is protected, so the holder keeps the concrete types.)

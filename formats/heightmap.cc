@@ -13,26 +13,10 @@
 #include <limits>
 
 #include "formats/file_io.h"
+#include "formats/text_scan.h"
 
 namespace mocapforge::formats {
 namespace {
-
-bool IsHorizontalSpace(char c) { return c == ' ' || c == '\t' || c == '\f' || c == '\v'; }
-bool IsLineEnd(char c) { return c == '\n' || c == '\r'; }
-bool IsSpace(char c) { return IsHorizontalSpace(c) || IsLineEnd(c); }
-
-// A token for a message: at most 32 bytes, non-printable bytes as '?'.
-std::string Quote(std::string_view token) {
-  std::string out = "'";
-  const std::size_t n = std::min<std::size_t>(token.size(), 32);
-  for (std::size_t i = 0; i < n; ++i) {
-    const unsigned char c = static_cast<unsigned char>(token[i]);
-    out += std::isprint(c) ? static_cast<char>(c) : '?';
-  }
-  if (token.size() > n) out += "...";
-  out += "'";
-  return out;
-}
 
 // Magnitudes below this round to a finite float: it is the midpoint between FLT_MAX and 2^128,
 // which itself rounds (to even) to infinity. Comparing with FLT_MAX instead rejected
@@ -84,7 +68,7 @@ class TextGridParser {
 
   Status Run() {
     StartHeightmap(options_, out_);
-    if (end_ - p_ >= 3 && std::memcmp(p_, "\xEF\xBB\xBF", 3) == 0) p_ += 3;
+    p_ = SkipUtf8Bom(p_, end_);
     line_start_ = p_;
     std::size_t width = 0;  // 0 until the first row is read
     std::size_t rows = 0;
@@ -120,12 +104,12 @@ class TextGridParser {
         const auto [ptr, ec] = std::from_chars(number, p_, value);
         if (number == p_ || (number != token && (*number == '-' || *number == '+')) ||
             (ec != std::errc() && ec != std::errc::result_out_of_range) || ptr != p_) {
-          return ErrorAt(token, "expected a height, found " + Quote(text));
+          return ErrorAt(token, "expected a height, found " + QuoteToken(text));
         }
         float height = 0.0f;
         if (ec == std::errc::result_out_of_range ||
             !ToHeight(value, options_.height_scale, options_.height_offset_m, &height)) {
-          return ErrorAt(token, "expected a finite height, found " + Quote(text));
+          return ErrorAt(token, "expected a finite height, found " + QuoteToken(text));
         }
         out_->heights.push_back(height);
         ++count;
@@ -312,10 +296,10 @@ class PgmParser {
     if (token.empty()) return ErrorAt(pos_, "expected " + what + ", found the end of the file");
     const auto [ptr, ec] = std::from_chars(begin, token_end, *value);
     if (ec == std::errc::result_out_of_range) {
-      return ErrorAt(pos_, "expected " + what + ", found " + Quote(token) + " (out of range)");
+      return ErrorAt(pos_, "expected " + what + ", found " + QuoteToken(token) + " (out of range)");
     }
     if (ec != std::errc() || ptr != token_end || token[0] == '+' || token[0] == '-') {
-      return ErrorAt(pos_, "expected " + what + " (an unsigned integer), found " + Quote(token));
+      return ErrorAt(pos_, "expected " + what + " (an unsigned integer), found " + QuoteToken(token));
     }
     pos_ += token.size();
     return Status::Ok();

@@ -12,25 +12,10 @@
 #include <limits>
 
 #include "formats/file_io.h"
+#include "formats/text_scan.h"
 
 namespace mocapforge::formats {
 namespace {
-
-bool IsHorizontalSpace(char c) { return c == ' ' || c == '\t' || c == '\f' || c == '\v'; }
-bool IsLineEnd(char c) { return c == '\n' || c == '\r'; }
-bool IsSpace(char c) { return IsHorizontalSpace(c) || IsLineEnd(c); }
-
-std::string Quote(std::string_view token) {
-  std::string out = "'";
-  const std::size_t n = std::min<std::size_t>(token.size(), 32);
-  for (std::size_t i = 0; i < n; ++i) {
-    const unsigned char c = static_cast<unsigned char>(token[i]);
-    out += std::isprint(c) ? static_cast<char>(c) : '?';
-  }
-  if (token.size() > n) out += "...";
-  out += "'";
-  return out;
-}
 
 std::string Number(double v) {
   char buffer[32];
@@ -56,7 +41,7 @@ class ObjParser {
   Status Run() {
     out_->xyz.clear();
     out_->indices.clear();
-    if (end_ - p_ >= 3 && std::memcmp(p_, "\xEF\xBB\xBF", 3) == 0) p_ += 3;
+    p_ = SkipUtf8Bom(p_, end_);
     line_start_ = p_;
     while (p_ != end_) {
       SkipHorizontal();
@@ -121,12 +106,12 @@ class ObjParser {
       if (number == token_end || (number != token && (*number == '+' || *number == '-')) ||
           (ec != std::errc() && ec != std::errc::result_out_of_range) || ptr != token_end) {
         return ErrorAt(token, std::string("expected the vertex's ") + kAxis[k] +
-                                  " coordinate, found " + Quote(text));
+                                  " coordinate, found " + QuoteToken(text));
       }
       if (ec == std::errc::result_out_of_range || !std::isfinite(value) ||
           std::fabs(value) >= kFloatRoundLimit) {
         return ErrorAt(token, std::string("expected a finite ") + kAxis[k] + " coordinate, found " +
-                                  Quote(text));
+                                  QuoteToken(text));
       }
       v[k] = static_cast<float>(value);
       p_ = token_end;
@@ -146,7 +131,7 @@ class ObjParser {
     const auto [ptr, ec] = std::from_chars(token, index_end, value);
     if (ec != std::errc() || ptr != index_end) {
       return ErrorAt(token,
-                     "expected a vertex index (i, i/t, i//n or i/t/n), found " + Quote(text));
+                     "expected a vertex index (i, i/t, i//n or i/t/n), found " + QuoteToken(text));
     }
     const long long count = static_cast<long long>(out_->vertex_count());
     if (value == 0) return ErrorAt(token, "vertex index 0 is invalid: OBJ indices start at 1");
@@ -160,7 +145,7 @@ class ObjParser {
     for (const char* q = index_end; q != token_end; ++q) {
       if (*q != '/' && *q != '-' && !std::isdigit(static_cast<unsigned char>(*q))) {
         return ErrorAt(token,
-                       "expected a vertex reference (i, i/t, i//n or i/t/n), found " + Quote(text));
+                       "expected a vertex reference (i, i/t, i//n or i/t/n), found " + QuoteToken(text));
       }
     }
     *index = static_cast<std::uint32_t>(resolved);
