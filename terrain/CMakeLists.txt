@@ -9,3 +9,5 @@ add_library(mocapforge_terrain STATIC
 target_link_libraries(mocapforge_terrain
   PUBLIC mocapforge_features
   PRIVATE embree)
+# terrain_fitter.cc runs its own OpenMP loop over chunks of placements (terrain_fitter.h).
+target_link_libraries(mocapforge_terrain PRIVATE OpenMP::OpenMP_CXX)

@@ -27,6 +27,8 @@
 #include <string>
 #include <utility>
 
+#include "terrain/morton.h"
+
 namespace mocapforge::terrain {
 namespace {
 
@@ -126,19 +128,10 @@ double TriangleHeight(const Source& s, unsigned prim, double x, double z) {
   return y0 + u * ay + v * by;
 }
 
-std::uint32_t Part1By1(std::uint32_t x) {
-  x &= 0xFFFFu;
-  x = (x | (x << 8)) & 0x00FF00FFu;
-  x = (x | (x << 4)) & 0x0F0F0F0Fu;
-  x = (x | (x << 2)) & 0x33333333u;
-  x = (x | (x << 1)) & 0x55555555u;
-  return x;
-}
-
 std::uint32_t Morton(const Source& s, double x, double z) {
   const double fx = std::clamp((x - s.morton_min_x) * s.morton_scale_x, 0.0, 65535.0);
   const double fz = std::clamp((z - s.morton_min_z) * s.morton_scale_z, 0.0, 65535.0);
-  return Part1By1(static_cast<std::uint32_t>(fx)) | (Part1By1(static_cast<std::uint32_t>(fz)) << 1);
+  return MortonCode(static_cast<std::uint32_t>(fx), static_cast<std::uint32_t>(fz));
 }
 
 // Sorts keys by their high 32 bits (LSD radix, 8-bit digits; digits equal in every key are
@@ -209,6 +202,41 @@ double HitHeight(const Source& s, const Batch& b, std::size_t i, unsigned prim, 
   const double distance = t;
   return b.from_y == nullptr ? static_cast<double>(s.ray_top_y) - distance : b.from_y[i] + distance;
 }
+
+// A single vertical ray at local (x, z) for ray i of a batch (from_y as in InitRay), with
+// no hit yet.
+void InitRayHit(const Source& s, float x, float z, const double* from_y, std::size_t i,
+                unsigned id, RTCRayHit* r) {
+  InitRay(s, x, z, from_y, i, &r->ray.org_x, &r->ray.org_y, &r->ray.org_z, &r->ray.dir_y,
+          &r->ray.tfar);
+  r->ray.dir_x = 0.0f;
+  r->ray.dir_z = 0.0f;
+  r->ray.tnear = 0.0f;
+  r->ray.time = 0.0f;
+  r->ray.mask = 0xFFFFFFFFu;
+  r->ray.id = id;
+  r->ray.flags = 0;
+  r->hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  r->hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+}
+
+// Where the hits of one batch go: heights to the caller's order, downward misses kept in
+// the scratch for the retries, upward misses +inf (nothing above).
+struct BatchResults {
+  const Source& s;
+  const Batch& b;
+  Scratch& sc;
+  void Write(std::size_t i, double h) const { b.out[b.out_index != nullptr ? b.out_index[i] : i] = h; }
+  void Take(std::size_t i, unsigned geom_id, unsigned prim_id, float tfar) const {
+    if (geom_id != RTC_INVALID_GEOMETRY_ID) {
+      Write(i, HitHeight(s, b, i, prim_id, tfar));
+    } else if (b.from_y != nullptr) {
+      Write(i, kInf);
+    } else {
+      sc.retry.push_back(static_cast<std::uint32_t>(i));
+    }
+  }
+};
 
 }  // namespace
 
@@ -329,174 +357,145 @@ struct TerrainRaycaster::Impl {
     return Status::Ok();
   }
 
-  // Casts one batch of rays into one source.
+  // Casts one batch of rays into one source: local coordinates, Morton sort, the batch in
+  // the configured mode, then retries of the downward misses.
   void Cast(const Source& s, const Batch& b, QueryStats* stats) const {
     if (b.n == 0) return;
     Scratch& sc = ThreadScratch();
-    auto write = [&](std::size_t i, double h) {
-      b.out[b.out_index != nullptr ? b.out_index[i] : i] = h;
-    };
-    const std::size_t n = b.n;
-    sc.lx.resize(n);
-    sc.lz.resize(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      sc.lx[i] = static_cast<float>(b.xz[i].x() - s.local_x);
-      sc.lz[i] = static_cast<float>(b.xz[i].y() - s.local_z);
-    }
-    sc.keys.resize(n);
-    const bool sorted = options.sort_rays && n > 16;
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::uint64_t code =
-          sorted ? Morton(s, static_cast<double>(sc.lx[i]), static_cast<double>(sc.lz[i])) : 0;
-      sc.keys[i] = (code << 32) | i;
-    }
-    if (sorted) RadixSortHigh32(&sc.keys, &sc.tmp);
+    const bool sorted = SortRays(s, b, &sc);
     sc.retry.clear();
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
     context.flags =
         sorted ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
-    const bool upward = b.from_y != nullptr;
-    auto miss = [&](std::size_t i) {
-      if (upward) {
-        write(i, kInf);
-      } else {
-        sc.retry.push_back(static_cast<std::uint32_t>(i));
-      }
-    };
     RTCScene scene = b.coarse && s.coarse_scene ? s.coarse_scene.get() : s.scene.get();
+    const BatchResults results{s, b, sc};
     switch (options.mode) {
-      case RayBatchMode::kPacket16: {
-        alignas(64) RTCRayHit16 rh;
-        alignas(64) int valid[16];
-        for (std::size_t start = 0; start < n; start += 16) {
-          const std::size_t lanes = std::min<std::size_t>(16, n - start);
-          for (std::size_t k = 0; k < 16; ++k) {
-            const std::size_t i =
-                static_cast<std::uint32_t>(sc.keys[start + std::min(k, lanes - 1)]);
-            valid[k] = k < lanes ? -1 : 0;
-            float dy = 0.0f;
-            InitRay(s, sc.lx[i], sc.lz[i], b.from_y, i, &rh.ray.org_x[k], &rh.ray.org_y[k],
-                    &rh.ray.org_z[k], &dy, &rh.ray.tfar[k]);
-            rh.ray.dir_x[k] = 0.0f;
-            rh.ray.dir_y[k] = dy;
-            rh.ray.dir_z[k] = 0.0f;
-            rh.ray.tnear[k] = 0.0f;
-            rh.ray.time[k] = 0.0f;
-            rh.ray.mask[k] = 0xFFFFFFFFu;
-            rh.ray.id[k] = static_cast<unsigned>(k);
-            rh.ray.flags[k] = 0;
-            rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
-            rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
-          }
-          rtcIntersect16(valid, scene, &context, &rh);
-          for (std::size_t k = 0; k < lanes; ++k) {
-            const std::size_t i = static_cast<std::uint32_t>(sc.keys[start + k]);
-            if (rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) {
-              miss(i);
-            } else {
-              write(i, HitHeight(s, b, i, rh.hit.primID[k], rh.ray.tfar[k]));
-            }
-          }
-        }
+      case RayBatchMode::kPacket16:
+        CastPackets16(scene, &context, results);
         break;
-      }
-      case RayBatchMode::kStream: {
-        sc.stream.resize(n);
-        for (std::size_t j = 0; j < n; ++j) {
-          const std::size_t i = static_cast<std::uint32_t>(sc.keys[j]);
-          RTCRayHit& r = sc.stream[j];
-          InitRay(s, sc.lx[i], sc.lz[i], b.from_y, i, &r.ray.org_x, &r.ray.org_y, &r.ray.org_z,
-                  &r.ray.dir_y, &r.ray.tfar);
-          r.ray.dir_x = 0.0f;
-          r.ray.dir_z = 0.0f;
-          r.ray.tnear = 0.0f;
-          r.ray.time = 0.0f;
-          r.ray.mask = 0xFFFFFFFFu;
-          r.ray.id = static_cast<unsigned>(j);
-          r.ray.flags = 0;
-          r.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-          r.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-        }
-        rtcIntersect1M(scene, &context, sc.stream.data(), static_cast<unsigned>(n),
-                       sizeof(RTCRayHit));
-        for (std::size_t j = 0; j < n; ++j) {
-          const std::size_t i = static_cast<std::uint32_t>(sc.keys[j]);
-          const RTCRayHit& r = sc.stream[j];
-          if (r.hit.geomID == RTC_INVALID_GEOMETRY_ID) {
-            miss(i);
-          } else {
-            write(i, HitHeight(s, b, i, r.hit.primID, r.ray.tfar));
-          }
-        }
+      case RayBatchMode::kStream:
+        CastStream(scene, &context, results);
         break;
-      }
-      case RayBatchMode::kSingle: {
-        for (std::size_t j = 0; j < n; ++j) {
+      case RayBatchMode::kSingle:
+        for (std::size_t j = 0; j < b.n; ++j) {
           const std::size_t i = static_cast<std::uint32_t>(sc.keys[j]);
           RTCRayHit r;
-          InitRay(s, sc.lx[i], sc.lz[i], b.from_y, i, &r.ray.org_x, &r.ray.org_y, &r.ray.org_z,
-                  &r.ray.dir_y, &r.ray.tfar);
-          r.ray.dir_x = 0.0f;
-          r.ray.dir_z = 0.0f;
-          r.ray.tnear = 0.0f;
-          r.ray.time = 0.0f;
-          r.ray.mask = 0xFFFFFFFFu;
-          r.ray.id = 0;
-          r.ray.flags = 0;
-          r.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-          r.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+          InitRayHit(s, sc.lx[i], sc.lz[i], b.from_y, i, 0, &r);
           rtcIntersect1(scene, &context, &r);
-          if (r.hit.geomID == RTC_INVALID_GEOMETRY_ID) {
-            miss(i);
-          } else {
-            write(i, HitHeight(s, b, i, r.hit.primID, r.ray.tfar));
-          }
+          results.Take(i, r.hit.geomID, r.hit.primID, r.ray.tfar);
         }
         break;
-      }
     }
     QueryStats local;
-    local.rays = static_cast<std::int64_t>(n);
-    // Retries: the same ray moved by a tiny offset; the height is evaluated on the triangle
-    // hit, at the original xz (exact for a continuous surface).
-    // Diagonals first: from any point on an edge or corner of a source one of them is inside.
+    local.rays = static_cast<std::int64_t>(b.n);
+    Retry(scene, results, &local);
+    if (stats != nullptr) stats->Add(local);
+  }
+
+  // Local xz of every ray in sc->lx, sc->lz and the visiting order in the low 32 bits of
+  // sc->keys, Morton-sorted when sorting is on and the batch is large enough (returned).
+  bool SortRays(const Source& s, const Batch& b, Scratch* sc) const {
+    const std::size_t n = b.n;
+    sc->lx.resize(n);
+    sc->lz.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      sc->lx[i] = static_cast<float>(b.xz[i].x() - s.local_x);
+      sc->lz[i] = static_cast<float>(b.xz[i].y() - s.local_z);
+    }
+    sc->keys.resize(n);
+    const bool sorted = options.sort_rays && n > 16;
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::uint64_t code =
+          sorted ? Morton(s, static_cast<double>(sc->lx[i]), static_cast<double>(sc->lz[i])) : 0;
+      sc->keys[i] = (code << 32) | i;
+    }
+    if (sorted) RadixSortHigh32(&sc->keys, &sc->tmp);
+    return sorted;
+  }
+
+  // The batch in packets of 16 (the last one padded with its last ray, masked off).
+  static void CastPackets16(RTCScene scene, RTCIntersectContext* context, const BatchResults& r) {
+    const Source& s = r.s;
+    const Batch& b = r.b;
+    const Scratch& sc = r.sc;
+    alignas(64) RTCRayHit16 rh;
+    alignas(64) int valid[16];
+    for (std::size_t start = 0; start < b.n; start += 16) {
+      const std::size_t lanes = std::min<std::size_t>(16, b.n - start);
+      for (std::size_t k = 0; k < 16; ++k) {
+        const std::size_t i = static_cast<std::uint32_t>(sc.keys[start + std::min(k, lanes - 1)]);
+        valid[k] = k < lanes ? -1 : 0;
+        float dy = 0.0f;
+        InitRay(s, sc.lx[i], sc.lz[i], b.from_y, i, &rh.ray.org_x[k], &rh.ray.org_y[k],
+                &rh.ray.org_z[k], &dy, &rh.ray.tfar[k]);
+        rh.ray.dir_x[k] = 0.0f;
+        rh.ray.dir_y[k] = dy;
+        rh.ray.dir_z[k] = 0.0f;
+        rh.ray.tnear[k] = 0.0f;
+        rh.ray.time[k] = 0.0f;
+        rh.ray.mask[k] = 0xFFFFFFFFu;
+        rh.ray.id[k] = static_cast<unsigned>(k);
+        rh.ray.flags[k] = 0;
+        rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+        rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+      }
+      rtcIntersect16(valid, scene, context, &rh);
+      for (std::size_t k = 0; k < lanes; ++k) {
+        const std::size_t i = static_cast<std::uint32_t>(sc.keys[start + k]);
+        r.Take(i, rh.hit.geomID[k], rh.hit.primID[k], rh.ray.tfar[k]);
+      }
+    }
+  }
+
+  // The batch as one stream (rtcIntersect1M).
+  static void CastStream(RTCScene scene, RTCIntersectContext* context, const BatchResults& r) {
+    Scratch& sc = r.sc;
+    const std::size_t n = r.b.n;
+    sc.stream.resize(n);
+    for (std::size_t j = 0; j < n; ++j) {
+      const std::size_t i = static_cast<std::uint32_t>(sc.keys[j]);
+      InitRayHit(r.s, sc.lx[i], sc.lz[i], r.b.from_y, i, static_cast<unsigned>(j), &sc.stream[j]);
+    }
+    rtcIntersect1M(scene, context, sc.stream.data(), static_cast<unsigned>(n), sizeof(RTCRayHit));
+    for (std::size_t j = 0; j < n; ++j) {
+      const RTCRayHit& h = sc.stream[j];
+      r.Take(static_cast<std::uint32_t>(sc.keys[j]), h.hit.geomID, h.hit.primID, h.ray.tfar);
+    }
+  }
+
+  // Retries of the downward misses: the same ray moved by a tiny offset; the height is
+  // evaluated on the triangle hit, at the original xz (exact for a continuous surface).
+  // Diagonals first: from any point on an edge or corner of a source one of them is inside.
+  // A ray that misses every retry gets NaN.
+  void Retry(RTCScene scene, const BatchResults& r, QueryStats* local) const {
     static constexpr double kDirections[8][2] = {{1, 1}, {-1, 1}, {-1, -1}, {1, -1},
                                                  {1, 0}, {0, 1},  {-1, 0},  {0, -1}};
+    const Source& s = r.s;
+    const Batch& b = r.b;
     RTCIntersectContext single;
     rtcInitIntersectContext(&single);
-    for (std::uint32_t i : sc.retry) {
-      ++local.retried;
+    for (std::uint32_t i : r.sc.retry) {
+      ++local->retried;
       bool hit = false;
       for (int attempt = 0; attempt < options.max_retries && !hit; ++attempt) {
         const double* d = kDirections[attempt % 8];
         const double scale = options.retry_offset_m * (1 + attempt / 8);
-        RTCRayHit r;
-        InitRay(s, static_cast<float>(b.xz[i].x() - s.local_x + scale * d[0]),
-                static_cast<float>(b.xz[i].y() - s.local_z + scale * d[1]), nullptr, i,
-                &r.ray.org_x, &r.ray.org_y, &r.ray.org_z, &r.ray.dir_y, &r.ray.tfar);
-        r.ray.dir_x = 0.0f;
-        r.ray.dir_z = 0.0f;
-        r.ray.tnear = 0.0f;
-        r.ray.time = 0.0f;
-        r.ray.mask = 0xFFFFFFFFu;
-        r.ray.id = 0;
-        r.ray.flags = 0;
-        r.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-        r.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-        rtcIntersect1(scene, &single, &r);
-        ++local.retry_casts;
-        if (r.hit.geomID != RTC_INVALID_GEOMETRY_ID) {
-          write(i, HitHeight(s, b, i, r.hit.primID, r.ray.tfar));
+        RTCRayHit h;
+        InitRayHit(s, static_cast<float>(b.xz[i].x() - s.local_x + scale * d[0]),
+                   static_cast<float>(b.xz[i].y() - s.local_z + scale * d[1]), nullptr, i, 0, &h);
+        rtcIntersect1(scene, &single, &h);
+        ++local->retry_casts;
+        if (h.hit.geomID != RTC_INVALID_GEOMETRY_ID) {
+          r.Write(i, HitHeight(s, b, i, h.hit.primID, h.ray.tfar));
           hit = true;
         }
       }
       if (!hit) {
-        write(i, kNaN);
-        ++local.misses;
+        r.Write(i, kNaN);
+        ++local->misses;
       }
     }
-    if (stats != nullptr) stats->Add(local);
   }
 
   // The source to query, or null (with NaN written) when the index is bad or uncommitted.

@@ -14,21 +14,14 @@
 #include <limits>
 #include <numeric>
 
+#include "terrain/morton.h"
+
 namespace mocapforge::terrain {
 namespace {
 
 using terrain::FitOptions;
 using terrain::FootSamples;
 using terrain::Placement;
-
-std::uint32_t Spread16(std::uint32_t x) {
-  x &= 0xFFFFu;
-  x = (x | (x << 8)) & 0x00FF00FFu;
-  x = (x | (x << 4)) & 0x0F0F0F0Fu;
-  x = (x | (x << 2)) & 0x33333333u;
-  x = (x | (x << 1)) & 0x55555555u;
-  return x;
-}
 
 // Positions `candidates` (indices into placements) in visiting order: by source, then by the
 // Morton code of the patch centre on a 0.25 m grid; ties by index.
@@ -44,7 +37,7 @@ void VisitingOrder(std::span<const Placement> placements, std::vector<int>* cand
     const auto qx = static_cast<std::uint32_t>(std::clamp((p.x - min_x) * 4.0, 0.0, 65535.0));
     const auto qz = static_cast<std::uint32_t>(std::clamp((p.z - min_z) * 4.0, 0.0, 65535.0));
     const std::uint64_t source = static_cast<std::uint32_t>(p.source + 1) & 0x7FFFFFFFu;
-    keys[j] = (source << 32) | Spread16(qx) | (Spread16(qz) << 1);
+    keys[j] = (source << 32) | MortonCode(qx, qz);
   }
   std::vector<std::size_t> order(candidates->size());
   std::iota(order.begin(), order.end(), std::size_t{0});
