@@ -242,23 +242,16 @@ Status GaitOptions::Check() const {
   return Status::Error(ErrorKind::kConfig, std::move(issues));
 }
 
-void AutoGait(const GaitInputs& in, const GaitOptions& options, std::vector<float>* gait,
-              GaitSignals* signals) {
-  const int frames = in.frames;
-  assert(frames >= 0 && in.fps > 0.0);
-  const std::size_t n = static_cast<std::size_t>(frames);
-  assert(in.hips.size() == n && in.head.size() == n && in.contacts.size() == 4 * n);
-  assert(in.ground_m.empty() || in.ground_m.size() == n);
-  assert(options.Check().ok());
-  gait->assign(n * kWidth, 0.0f);
-  GaitSignals local;
-  GaitSignals& s = signals != nullptr ? *signals : local;
-  s = GaitSignals();
-  if (frames == 0) return;
-  const double fps = in.fps;
+namespace {
 
-  // 1. Root speed: ground-plane hips velocity (central differences, one-sided at the ends),
-  //    Gaussian-smoothed per component, then its length.
+// The steps of AutoGait (gait.h), in order; each fills its part of `s`.
+
+// 1. Root speed: ground-plane hips velocity (central differences, one-sided at the ends),
+//    Gaussian-smoothed per component, then its length; and how much the root moves.
+void RootSpeed(const GaitInputs& in, const GaitOptions& options, GaitSignals* signals) {
+  GaitSignals& s = *signals;
+  const std::size_t n = static_cast<std::size_t>(in.frames);
+  const double fps = in.fps;
   std::vector<double> vx(n, 0.0), vz(n, 0.0);
   for (std::size_t i = 0; i < n && n > 1; ++i) {
     const std::size_t a = i == 0 ? 0 : i - 1;
@@ -276,8 +269,11 @@ void AutoGait(const GaitInputs& in, const GaitOptions& options, std::vector<floa
     s.speed_mps[i] = std::hypot(sx[i], sz[i]);
     s.moving[i] = Ramp(s.speed_mps[i], options.stand_speed_mps, options.move_speed_mps);
   }
+}
 
-  // 2. Airborne frames (no heel or toe of either foot down) and airborne stretches.
+// 2a. Airborne frames: no heel or toe of either foot down.
+std::vector<char> AirborneFrames(const GaitInputs& in, const GaitOptions& options) {
+  const std::size_t n = static_cast<std::size_t>(in.frames);
   std::vector<char> airborne(n, 0);
   for (std::size_t i = 0; i < n; ++i) {
     bool down = false;
@@ -286,6 +282,17 @@ void AutoGait(const GaitInputs& in, const GaitOptions& options, std::vector<floa
     }
     airborne[i] = down ? 0 : 1;
   }
+  return airborne;
+}
+
+// 2b. Airborne stretches: a jump (with a margin around it) or, when running, flight. Returns
+//     the flight frames (airborne and not part of a jump).
+std::vector<double> Jumps(const GaitInputs& in, const GaitOptions& options,
+                          const std::vector<char>& airborne, GaitSignals* signals) {
+  GaitSignals& s = *signals;
+  const int frames = in.frames;
+  const std::size_t n = static_cast<std::size_t>(frames);
+  const double fps = in.fps;
   s.jump.assign(n, 0.0);
   std::vector<double> flight(n, 0.0);  // airborne and not part of a jump
   struct Stretch {
@@ -334,7 +341,15 @@ void AutoGait(const GaitInputs& in, const GaitOptions& options, std::vector<floa
     }
   }
 
-  // 3. Flight phases while moving fast: jog.
+  return flight;
+}
+
+// 3. Flight phases while moving fast: jog.
+void Jog(const GaitInputs& in, const GaitOptions& options, const std::vector<double>& flight,
+         GaitSignals* signals) {
+  GaitSignals& s = *signals;
+  const std::size_t n = static_cast<std::size_t>(in.frames);
+  const double fps = in.fps;
   s.flight_share.resize(n);
   GaussianSmooth(flight, options.flight_sigma_s * fps, s.flight_share);
   s.jog.resize(n);
@@ -342,8 +357,15 @@ void AutoGait(const GaitInputs& in, const GaitOptions& options, std::vector<floa
     s.jog[i] = Ramp(s.flight_share[i], options.flight_share_lo, options.flight_share_hi) *
                Ramp(s.speed_mps[i], options.jog_speed_lo_mps, options.jog_speed_hi_mps);
   }
+}
 
-  // 4. Crouch: head height over the standing head height.
+// 4. Crouch: head height over the standing head height (given, else a percentile of the
+//    grounded standing frames).
+void Crouch(const GaitInputs& in, const GaitOptions& options, const std::vector<char>& airborne,
+            GaitSignals* signals) {
+  GaitSignals& s = *signals;
+  const std::size_t n = static_cast<std::size_t>(in.frames);
+  const double fps = in.fps;
   std::vector<double> head_m(n);
   for (std::size_t i = 0; i < n; ++i) {
     head_m[i] = in.head[i].y() - (in.ground_m.empty() ? 0.0 : in.ground_m[i]);
@@ -371,8 +393,11 @@ void AutoGait(const GaitInputs& in, const GaitOptions& options, std::vector<floa
           1.0 - Ramp(head_m[i] / standing, options.crouch_full_ratio, options.crouch_none_ratio);
     }
   }
+}
 
-  // 5. Combine, smooth each column, renormalise.
+// 5. Combine, smooth each column, renormalise.
+void Combine(const GaitSignals& s, const GaitOptions& options, double fps, std::vector<float>* gait) {
+  const std::size_t n = s.jump.size();
   std::vector<std::vector<double>> column(kWidth, std::vector<double>(n));
   for (std::size_t i = 0; i < n; ++i) {
     const double jump = s.jump[i];
@@ -393,6 +418,29 @@ void AutoGait(const GaitInputs& in, const GaitOptions& options, std::vector<floa
   for (std::size_t i = 0; i < n; ++i) {
     WriteNormalised(rows.data() + i * kWidth, gait->data() + i * kWidth);
   }
+}
+
+}  // namespace
+
+void AutoGait(const GaitInputs& in, const GaitOptions& options, std::vector<float>* gait,
+              GaitSignals* signals) {
+  const int frames = in.frames;
+  assert(frames >= 0 && in.fps > 0.0);
+  const std::size_t n = static_cast<std::size_t>(frames);
+  assert(in.hips.size() == n && in.head.size() == n && in.contacts.size() == 4 * n);
+  assert(in.ground_m.empty() || in.ground_m.size() == n);
+  assert(options.Check().ok());
+  gait->assign(n * kWidth, 0.0f);
+  GaitSignals local;
+  GaitSignals& s = signals != nullptr ? *signals : local;
+  s = GaitSignals();
+  if (frames == 0) return;
+  RootSpeed(in, options, &s);
+  const std::vector<char> airborne = AirborneFrames(in, options);
+  const std::vector<double> flight = Jumps(in, options, airborne, &s);
+  Jog(in, options, flight, &s);
+  Crouch(in, options, airborne, &s);
+  Combine(s, options, in.fps, gait);
 }
 
 int DominantGait(std::span<const float> row5) {
