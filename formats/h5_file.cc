@@ -152,16 +152,21 @@ struct H5Writer::Impl {
     }
   }
 
+  // kInternal unless `values` fills the shape `dims` (and, with need_rank, dims is not empty).
+  Status CheckShape(const std::string& name, std::size_t values, std::span<const std::uint64_t> dims,
+                    bool need_rank) const {
+    std::uint64_t count = 1;
+    for (std::uint64_t d : dims) count *= d;
+    if (count == values && !(need_rank && dims.empty())) return Status::Ok();
+    return Status::Error(ErrorKind::kInternal, path + ": dataset " + name + " has " +
+                                                   std::to_string(values) + " values for a shape of " +
+                                                   std::to_string(count));
+  }
+
   template <typename T>
   Status Write(const std::string& name, std::span<const T> data,
                std::span<const std::uint64_t> dims, const ChunkOptions* chunks = nullptr) {
-    std::uint64_t count = 1;
-    for (std::uint64_t d : dims) count *= d;
-    if (count != data.size()) {
-      return Status::Error(ErrorKind::kInternal,
-                           path + ": dataset " + name + " has " + std::to_string(data.size()) +
-                               " values for a shape of " + std::to_string(count));
-    }
+    if (Status st = CheckShape(name, data.size(), dims, false); !st.ok()) return st;
     return Guard(ErrorKind::kIo, path, "cannot write dataset " + name, [&] {
       MakeParents(name);
       std::vector<hsize_t> shape(dims.begin(), dims.end());
@@ -188,13 +193,7 @@ struct H5Writer::Impl {
   // batch at a time, so at most kBatch compressed chunks are held at once.
   Status WriteFloat32Precompressed(const std::string& name, std::span<const float> data,
                                    std::span<const std::uint64_t> dims, const ChunkOptions& chunks) {
-    std::uint64_t count = 1;
-    for (std::uint64_t d : dims) count *= d;
-    if (count != data.size() || dims.empty()) {
-      return Status::Error(ErrorKind::kInternal,
-                           path + ": dataset " + name + " has " + std::to_string(data.size()) +
-                               " values for a shape of " + std::to_string(count));
-    }
+    if (Status st = CheckShape(name, data.size(), dims, true); !st.ok()) return st;
     return Guard(ErrorKind::kIo, path, "cannot write dataset " + name, [&] {
       MakeParents(name);
       std::vector<hsize_t> shape(dims.begin(), dims.end());

@@ -1,6 +1,7 @@
 // JSON access that never throws, for files mocapforge reads back but did not necessarily write
 // itself this run (manifests, reports, layouts: possibly of another version, or hand-edited): a
-// missing key or a value of the wrong type is "absent", never an exception.
+// missing key or a value of the wrong type is "absent", never an exception. Read-only functions
+// of a const json: thread-safe.
 #pragma once
 
 #include <cstdint>
