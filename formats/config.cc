@@ -164,6 +164,9 @@ class Loader {
   void LoadOutput(const toml::table& t, OutputConfig* out);
 
   // Scalar readers: `*out` is set only when the node has the right type; else an error.
+  template <class T>
+  void ReadTyped(const toml::table& t, std::string_view prefix, std::string_view key,
+                 std::string_view expected, T* out);
   void ReadNumber(const toml::table& t, std::string_view prefix, std::string_view key,
                   const char* unit, double* out);
   void ReadOptionalNumber(const toml::table& t, std::string_view prefix, std::string_view key,
@@ -255,15 +258,21 @@ void Loader::ReadOptionalNumber(const toml::table& t, std::string_view prefix,
   if (errors_.size() == before) *out = v;
 }
 
-void Loader::ReadInt64(const toml::table& t, std::string_view prefix, std::string_view key,
-                       std::int64_t* out) {
+template <class T>
+void Loader::ReadTyped(const toml::table& t, std::string_view prefix, std::string_view key,
+                       std::string_view expected, T* out) {
   const toml::node* node = t.get(key);
   if (node == nullptr) return;
-  if (const auto* i = node->as_integer()) {
-    *out = i->get();
+  if (const auto* v = node->as<T>()) {
+    *out = v->get();
   } else {
-    TypeError(*node, KeyPath(prefix, key), "an integer");
+    TypeError(*node, KeyPath(prefix, key), expected);
   }
+}
+
+void Loader::ReadInt64(const toml::table& t, std::string_view prefix, std::string_view key,
+                       std::int64_t* out) {
+  ReadTyped(t, prefix, key, "an integer", out);
 }
 
 void Loader::ReadInt(const toml::table& t, std::string_view prefix, std::string_view key,
@@ -299,13 +308,7 @@ void Loader::ReadSeed(const toml::table& t, std::string_view prefix, std::string
 
 void Loader::ReadBool(const toml::table& t, std::string_view prefix, std::string_view key,
                       bool* out) {
-  const toml::node* node = t.get(key);
-  if (node == nullptr) return;
-  if (const auto* b = node->as_boolean()) {
-    *out = b->get();
-  } else {
-    TypeError(*node, KeyPath(prefix, key), "a boolean (true or false)");
-  }
+  ReadTyped(t, prefix, key, "a boolean (true or false)", out);
 }
 
 void Loader::ReadString(const toml::table& t, std::string_view prefix, std::string_view key,

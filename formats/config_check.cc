@@ -57,6 +57,17 @@ void CheckPathList(Issues* issues, const char* path, const std::vector<std::stri
 
 }  // namespace
 
+namespace {
+
+// A key of a table of entries (prefix."key"): non-empty, and not seen before.
+void CheckEntryKey(Issues* issues, const std::string& path, std::string_view key,
+                   std::set<std::string_view>* seen, const char* empty_what, const char* what) {
+  if (key.empty()) issues->Add(path, std::string("expected a non-empty ") + empty_what);
+  if (!seen->insert(key).second) issues->Add(path, std::string("duplicate ") + what);
+}
+
+}  // namespace
+
 void CheckRanges(const Config& c, Issues* issues) {
   const InputConfig& in = c.input;
   if (in.files.empty()) {
@@ -90,9 +101,8 @@ void CheckRanges(const Config& c, Issues* issues) {
   CheckNonNegative(issues, "labels.min_gap_s", lb.min_gap_s, "s");
   std::set<std::string_view> patterns;
   for (const GaitOverride& o : lb.gait_overrides) {
-    const std::string path = KeyPath("labels.gait_overrides", o.pattern);
-    if (o.pattern.empty()) issues->Add(path, "expected a non-empty glob");
-    if (!patterns.insert(o.pattern).second) issues->Add(path, "duplicate glob");
+    CheckEntryKey(issues, KeyPath("labels.gait_overrides", o.pattern), o.pattern, &patterns, "glob",
+                  "glob");
   }
 
   const TerrainConfig& tr = c.terrain;
@@ -135,8 +145,7 @@ void CheckRanges(const Config& c, Issues* issues) {
   std::set<std::string_view> blocks;
   for (const BlockNormConfig& b : st.blocks) {
     const std::string path = KeyPath("stats.blocks", b.block);
-    if (b.block.empty()) issues->Add(path, "expected a non-empty block name");
-    if (!blocks.insert(b.block).second) issues->Add(path, "duplicate block");
+    CheckEntryKey(issues, path, b.block, &blocks, "block name", "block");
     if (b.weight) CheckPositive(issues, (path + ".weight").c_str(), *b.weight, "");
   }
 

@@ -32,7 +32,7 @@ class ObjParser {
  public:
   ObjParser(std::string_view text, std::string_view source, TriangleMesh* out,
             const ObjLimits& limits)
-      : p_(text.data()),
+      : p_(SkipUtf8Bom(text.data(), text.data() + text.size())),
         end_(text.data() + text.size()),
         source_(source),
         out_(out),
@@ -41,7 +41,6 @@ class ObjParser {
   Status Run() {
     out_->xyz.clear();
     out_->indices.clear();
-    p_ = SkipUtf8Bom(p_, end_);
     line_start_ = p_;
     while (p_ != end_) {
       SkipHorizontal();
