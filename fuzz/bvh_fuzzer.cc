@@ -25,6 +25,7 @@
 #include "features/skeleton.h"
 #include "formats/bvh.h"
 #include "formats/status.h"
+#include "fuzz/fuzz_checks.h"
 
 namespace {
 
@@ -53,20 +54,9 @@ void CheckError(const Status& status) {
   if (status.kind() != ErrorKind::kBadInput) Fail("parse error is not kBadInput", status.message());
   const std::string& m = status.message();
   // "fuzz.bvh:<line>:<col>: <message>"
-  if (m.size() <= kSource.size() + 1 || m.compare(0, kSource.size(), kSource) != 0 ||
-      m[kSource.size()] != ':') {
-    Fail("parse error does not start with 'source:'", m);
+  if (const char* why = mocapforge::fuzz::LocationProblem(m, kSource)) {
+    Fail((std::string("parse error ") + why).c_str(), m);
   }
-  std::size_t i = kSource.size() + 1;
-  for (int field = 0; field < 2; ++field) {
-    const std::size_t digits = i;
-    while (i < m.size() && m[i] >= '0' && m[i] <= '9') ++i;
-    if (i == digits || i >= m.size() || m[i] != ':' || m[digits] == '0') {
-      Fail("parse error has no 1-based line:column", m);
-    }
-    ++i;
-  }
-  if (m.size() < i + 2 || m[i] != ' ') Fail("parse error has an empty message", m);
 }
 
 void CheckInvariants(const formats::BvhFile& file) {

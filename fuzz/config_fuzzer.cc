@@ -16,6 +16,7 @@
 
 #include "formats/config.h"
 #include "formats/status.h"
+#include "fuzz/fuzz_checks.h"
 
 namespace {
 
@@ -41,20 +42,9 @@ void CheckErrors(const Status& s) {
     std::size_t stop = all.find('\n', start);
     if (stop == std::string::npos) stop = all.size();
     const std::string_view m(all.data() + start, stop - start);
-    if (m.size() <= kSource.size() + 1 || m.substr(0, kSource.size()) != kSource ||
-        m[kSource.size()] != ':') {
-      Fail("config error line does not start with 'fuzz.toml:'", all);
+    if (const char* why = mocapforge::fuzz::LocationProblem(m, kSource)) {
+      Fail((std::string("config error line ") + why).c_str(), all);
     }
-    std::size_t i = kSource.size() + 1;
-    for (int field = 0; field < 2; ++field) {
-      const std::size_t digits = i;
-      while (i < m.size() && m[i] >= '0' && m[i] <= '9') ++i;
-      if (i == digits || i >= m.size() || m[i] != ':' || m[digits] == '0') {
-        Fail("config error line has no 1-based line:column", all);
-      }
-      ++i;
-    }
-    if (m.size() < i + 2 || m[i] != ' ') Fail("config error line has an empty message", all);
     start = stop + 1;
   }
 }

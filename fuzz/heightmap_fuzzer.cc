@@ -23,6 +23,7 @@
 
 #include "formats/heightmap.h"
 #include "formats/status.h"
+#include "fuzz/fuzz_checks.h"
 
 namespace {
 
@@ -39,20 +40,9 @@ namespace formats = mocapforge::formats;
 
 // "<source>:<line>:<col>: <message>" with line, col >= 1 and a non-empty message.
 void CheckLocated(const std::string& m, std::string_view source) {
-  if (m.size() <= source.size() + 1 || m.compare(0, source.size(), source) != 0 ||
-      m[source.size()] != ':') {
-    Fail("error does not start with 'source:'", m);
+  if (const char* why = mocapforge::fuzz::LocationProblem(m, source)) {
+    Fail((std::string("error ") + why).c_str(), m);
   }
-  std::size_t i = source.size() + 1;
-  for (int field = 0; field < 2; ++field) {
-    const std::size_t digits = i;
-    while (i < m.size() && m[i] >= '0' && m[i] <= '9') ++i;
-    if (i == digits || i >= m.size() || m[i] != ':' || m[digits] == '0') {
-      Fail("error has no 1-based line:column", m);
-    }
-    ++i;
-  }
-  if (m.size() < i + 2 || m[i] != ' ') Fail("error has an empty message", m);
   if (m.find('\n') != std::string::npos) Fail("error is not one line", m);
 }
 

@@ -25,6 +25,7 @@
 
 #include "formats/obj_mesh.h"
 #include "formats/status.h"
+#include "fuzz/fuzz_checks.h"
 
 namespace {
 
@@ -41,20 +42,9 @@ constexpr std::string_view kSource = "fuzz.obj";
 }
 
 void CheckLocated(const std::string& m) {
-  if (m.size() <= kSource.size() + 1 || m.compare(0, kSource.size(), kSource) != 0 ||
-      m[kSource.size()] != ':') {
-    Fail("error does not start with 'source:'", m);
+  if (const char* why = mocapforge::fuzz::LocationProblem(m, kSource)) {
+    Fail((std::string("error ") + why).c_str(), m);
   }
-  std::size_t i = kSource.size() + 1;
-  for (int field = 0; field < 2; ++field) {
-    const std::size_t digits = i;
-    while (i < m.size() && m[i] >= '0' && m[i] <= '9') ++i;
-    if (i == digits || i >= m.size() || m[i] != ':' || m[digits] == '0') {
-      Fail("error has no 1-based line:column", m);
-    }
-    ++i;
-  }
-  if (m.size() < i + 2 || m[i] != ' ') Fail("error has an empty message", m);
   if (m.find('\n') != std::string::npos) Fail("error is not one line", m);
 }
 
