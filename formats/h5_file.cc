@@ -14,6 +14,8 @@
 #include <cstring>
 #include <functional>
 #include <optional>
+#include <type_traits>
+#include <utility>
 
 #include "formats/file_io.h"
 
@@ -45,36 +47,23 @@ Status Guard(ErrorKind kind, const std::string& path, const std::string& what,
   }
 }
 
+// The memory type of T and its file-side type. File-side types are fixed little-endian so
+// files are the same on every machine.
 template <typename T>
-const H5::PredType& TypeOf();
-template <>
-const H5::PredType& TypeOf<float>() { return H5::PredType::NATIVE_FLOAT; }
-template <>
-const H5::PredType& TypeOf<double>() { return H5::PredType::NATIVE_DOUBLE; }
-template <>
-const H5::PredType& TypeOf<std::int32_t>() { return H5::PredType::NATIVE_INT32; }
-template <>
-const H5::PredType& TypeOf<std::uint8_t>() { return H5::PredType::NATIVE_UINT8; }
-template <>
-const H5::PredType& TypeOf<std::uint16_t>() { return H5::PredType::NATIVE_UINT16; }
-template <>
-const H5::PredType& TypeOf<std::uint32_t>() { return H5::PredType::NATIVE_UINT32; }
-
-// File-side types are fixed little-endian so files are the same on every machine.
+std::pair<const H5::PredType*, const H5::PredType*> TypesOf() {
+  using H5::PredType;
+  if constexpr (std::is_same_v<T, float>) return {&PredType::NATIVE_FLOAT, &PredType::IEEE_F32LE};
+  else if constexpr (std::is_same_v<T, double>) return {&PredType::NATIVE_DOUBLE, &PredType::IEEE_F64LE};
+  else if constexpr (std::is_same_v<T, std::int32_t>) return {&PredType::NATIVE_INT32, &PredType::STD_I32LE};
+  else if constexpr (std::is_same_v<T, std::uint8_t>) return {&PredType::NATIVE_UINT8, &PredType::STD_U8LE};
+  else if constexpr (std::is_same_v<T, std::uint16_t>) return {&PredType::NATIVE_UINT16, &PredType::STD_U16LE};
+  else if constexpr (std::is_same_v<T, std::uint32_t>) return {&PredType::NATIVE_UINT32, &PredType::STD_U32LE};
+  else static_assert(sizeof(T) == 0, "no HDF5 type for T");
+}
 template <typename T>
-const H5::PredType& FileTypeOf();
-template <>
-const H5::PredType& FileTypeOf<float>() { return H5::PredType::IEEE_F32LE; }
-template <>
-const H5::PredType& FileTypeOf<double>() { return H5::PredType::IEEE_F64LE; }
-template <>
-const H5::PredType& FileTypeOf<std::int32_t>() { return H5::PredType::STD_I32LE; }
-template <>
-const H5::PredType& FileTypeOf<std::uint8_t>() { return H5::PredType::STD_U8LE; }
-template <>
-const H5::PredType& FileTypeOf<std::uint16_t>() { return H5::PredType::STD_U16LE; }
-template <>
-const H5::PredType& FileTypeOf<std::uint32_t>() { return H5::PredType::STD_U32LE; }
+const H5::PredType& TypeOf() { return *TypesOf<T>().first; }
+template <typename T>
+const H5::PredType& FileTypeOf() { return *TypesOf<T>().second; }
 
 // The root group for "" or "/", else the group or dataset named `object` (kept in *holder).
 // (H5Object's destructor is protected, so the holder keeps the concrete types.)
@@ -163,16 +152,21 @@ struct H5Writer::Impl {
     }
   }
 
+  // kInternal unless `values` fills the shape `dims` (and, with need_rank, dims is not empty).
+  Status CheckShape(const std::string& name, std::size_t values, std::span<const std::uint64_t> dims,
+                    bool need_rank) const {
+    std::uint64_t count = 1;
+    for (std::uint64_t d : dims) count *= d;
+    if (count == values && !(need_rank && dims.empty())) return Status::Ok();
+    return Status::Error(ErrorKind::kInternal, path + ": dataset " + name + " has " +
+                                                   std::to_string(values) + " values for a shape of " +
+                                                   std::to_string(count));
+  }
+
   template <typename T>
   Status Write(const std::string& name, std::span<const T> data,
                std::span<const std::uint64_t> dims, const ChunkOptions* chunks = nullptr) {
-    std::uint64_t count = 1;
-    for (std::uint64_t d : dims) count *= d;
-    if (count != data.size()) {
-      return Status::Error(ErrorKind::kInternal,
-                           path + ": dataset " + name + " has " + std::to_string(data.size()) +
-                               " values for a shape of " + std::to_string(count));
-    }
+    if (Status st = CheckShape(name, data.size(), dims, false); !st.ok()) return st;
     return Guard(ErrorKind::kIo, path, "cannot write dataset " + name, [&] {
       MakeParents(name);
       std::vector<hsize_t> shape(dims.begin(), dims.end());
@@ -199,13 +193,7 @@ struct H5Writer::Impl {
   // batch at a time, so at most kBatch compressed chunks are held at once.
   Status WriteFloat32Precompressed(const std::string& name, std::span<const float> data,
                                    std::span<const std::uint64_t> dims, const ChunkOptions& chunks) {
-    std::uint64_t count = 1;
-    for (std::uint64_t d : dims) count *= d;
-    if (count != data.size() || dims.empty()) {
-      return Status::Error(ErrorKind::kInternal,
-                           path + ": dataset " + name + " has " + std::to_string(data.size()) +
-                               " values for a shape of " + std::to_string(count));
-    }
+    if (Status st = CheckShape(name, data.size(), dims, true); !st.ok()) return st;
     return Guard(ErrorKind::kIo, path, "cannot write dataset " + name, [&] {
       MakeParents(name);
       std::vector<hsize_t> shape(dims.begin(), dims.end());
