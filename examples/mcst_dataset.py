@@ -35,7 +35,31 @@ import numpy as np
 import torch
 from torch.utils.data import DataLoader, Dataset, Sampler, get_worker_info
 
-__all__ = ["MocapShards", "ChunkBlockSampler", "make_loader", "shuffled_batches", "worker_init_fn"]
+__all__ = ["MocapShards", "ChunkBlockSampler", "SequenceSampler", "batches", "make_loader", "worker_init_fn"]
+
+
+_ring = {}  # (pid, shape, dtype) -> [next index, buffers]
+
+
+def _output(shape, dtype, ring):
+    """A tensor for a result. In the main process, plain memory. In a DataLoader worker, one of
+    a ring of `ring` tensors in shared memory, reused in turn (ring 0: a new one each time): sending a shared tensor moves no
+    data, and reusing it avoids the cost that made workers slower than no workers (torch copies
+    every result into a fresh shared-memory segment, ~14 ms of page faults per 4 MB item on the
+    bench machine, more than the read itself; the main process then faults the fresh pages in
+    again). A worker has at most prefetch_factor (2) items queued and the main process holds one
+    or two (batches()), so a buffer is rewritten only after the main process dropped it, as long
+    as a training loop does not keep batches beyond the next few items (clone() them to keep)."""
+    shape, dtype = tuple(int(n) for n in shape), np.dtype(dtype)
+    if get_worker_info() is None or not np.prod(shape) or not ring:
+        return torch.from_numpy(np.empty(shape, dtype))
+    key = (os.getpid(), shape, dtype.str)
+    slot = _ring.setdefault(key, [0, []])
+    if len(slot[1]) < ring:
+        slot[1].append(torch.from_numpy(np.empty(shape, dtype)).share_memory_())
+    t = slot[1][slot[0] % len(slot[1])]
+    slot[0] += 1
+    return t
 
 
 class MocapShards(Dataset):
@@ -46,15 +70,16 @@ class MocapShards(Dataset):
     return_index=True a third tensor holds the global row numbers (int64).
     """
 
-    def __init__(self, roots, split="train", return_index=False):
+    def __init__(self, roots, split="train", return_index=False, extra=()):
         if isinstance(roots, (str, os.PathLike)):
             roots = [roots]
         self.roots = [os.fspath(r) for r in roots]
         self.split = split
         self.return_index = return_index
-        self.paths, rows = [], []
+        self.extra = tuple(extra)  # per-row datasets returned after X and Y, e.g. ("P",) for pfnn
+        self.paths, self.root_of, rows = [], [], []
         dims = set()
-        for root in self.roots:
+        for root_index, root in enumerate(self.roots):
             manifest_path = os.path.join(root, "manifest.json")
             if not os.path.exists(manifest_path):  # docs/format.md: complete iff the manifest exists
                 raise FileNotFoundError(f"{manifest_path}: no manifest; the dataset is not built or not complete")
@@ -66,6 +91,7 @@ class MocapShards(Dataset):
             for shard in manifest["shards"]:
                 if shard["split"] == split:
                     self.paths.append(os.path.join(root, shard["name"]))
+                    self.root_of.append(root_index)  # clip ids are per directory
                     rows.append(int(shard["rows"]))
         if len(dims) != 1:
             raise ValueError(f"the directories have different layouts: {sorted(dims)}")
@@ -74,6 +100,7 @@ class MocapShards(Dataset):
         self.starts = np.cumsum([0] + rows)  # global row number of each shard's first row
         self._files, self._pid = None, None  # per-process h5py handles, opened on first use
         self._chunk_rows = None
+        self.ring = 0  # shared result buffers reused per worker (make_loader sets it; see _output)
 
     # --- sizes and metadata (no handle is kept: safe before the DataLoader forks) -------------
     def __len__(self):
@@ -134,12 +161,8 @@ class MocapShards(Dataset):
             i = int(index) + (len(self) if index < 0 else 0)
             if not 0 <= i < len(self):
                 raise IndexError(index)
-            k = int(np.searchsorted(self.starts, i, side="right")) - 1
-            r = i - int(self.starts[k])
-            out = [torch.from_numpy(self._files[k]["X"][r]), torch.from_numpy(self._files[k]["Y"][r])]
-            if self.return_index:
-                out.append(torch.tensor(i, dtype=torch.int64))
-            return tuple(out)
+            out = self._read_rows(np.array([i], dtype=np.int64))
+            return tuple(t[0] for t in out)
         if isinstance(index, slice):
             index = range(*index.indices(len(self)))
         if isinstance(index, range) and index.step == 1:
@@ -149,53 +172,133 @@ class MocapShards(Dataset):
         return self._read_rows(rows)
 
     def _read_rows(self, rows):
-        """Rows in the order given: per shard, one read of the span they cover, then a gather."""
+        """Rows in the order given: one hyperslab read per run of consecutive rows (per dataset),
+        into one buffer, then a gather. A chunk block is a single run: one read, no gather."""
         if rows.size and (rows.min() < 0 or rows.max() >= len(self)):
             raise IndexError(f"row numbers outside [0, {len(self)})")
-        x = np.empty((rows.size, self.x_dim), dtype=np.float32)
-        y = np.empty((rows.size, self.y_dim), dtype=np.float32)
-        shard = np.searchsorted(self.starts, rows, side="right") - 1
-        for k in np.unique(shard):
-            where = np.nonzero(shard == k)[0]
-            local = rows[where] - int(self.starts[k])
-            a, b = int(local.min()), int(local.max()) + 1
-            f = self._files[k]
-            if b - a == where.size and np.array_equal(local, np.arange(a, b)):  # contiguous run
-                x[where], y[where] = f["X"][a:b], f["Y"][a:b]
-            else:
-                x[where], y[where] = f["X"][a:b][local - a], f["Y"][a:b][local - a]
-        out = [torch.from_numpy(x), torch.from_numpy(y)]
+        unique, inverse = np.unique(rows, return_inverse=True)
+        shard = np.searchsorted(self.starts, unique, side="right") - 1
+        cut = np.nonzero((np.diff(unique) != 1) | (np.diff(shard) != 0))[0] + 1
+        names = ("X", "Y") + self.extra
+        files = self._files[0] if self._files else None
+        if files is None:  # a split without shards
+            shapes, dtypes = [(0, self.x_dim), (0, self.y_dim)] + [(0,)] * len(self.extra), [np.float32] * len(names)
+        else:
+            shapes = [(unique.size,) + files[name].shape[1:] for name in names]
+            dtypes = [files[name].dtype for name in names]
+        in_order = unique.size == rows.size and np.array_equal(unique, rows)
+        if in_order:  # read straight into the result: no gather follows
+            out = [_output(shape, dtype, self.ring) for shape, dtype in zip(shapes, dtypes)]
+            bufs = [t.numpy() for t in out]
+        else:
+            bufs = [np.empty(shape, dtype) for shape, dtype in zip(shapes, dtypes)]
+        for a, b in zip(np.r_[0, cut], np.r_[cut, unique.size]):
+            f = self._files[shard[a]]
+            lo = int(unique[a] - self.starts[shard[a]])
+            for name, buf in zip(names, bufs):
+                f[name].read_direct(buf, np.s_[lo:lo + b - a], np.s_[a:b])
+        if not in_order:  # gather into the order asked (in a worker: into shared memory)
+            out = [_output((rows.size,) + buf.shape[1:], buf.dtype, self.ring) for buf in bufs]
+            for buf, t in zip(bufs, out):
+                np.take(buf, inverse, axis=0, out=t.numpy())
         if self.return_index:
             out.append(torch.from_numpy(rows.copy()))
         return tuple(out)
 
+    def row_keys(self):
+        """(source, clip, mirrored, terrain, frame) of every row, in global row order (numpy arrays;
+        source is the index of the row's dataset directory, since clip ids are per directory)."""
+        keys = {name: [] for name in ("clip", "mirrored", "terrain", "frame")}
+        source = []
+        for path, root_index, n in zip(self.paths, self.root_of, self.rows):
+            with h5py.File(path, "r") as f:  # small contiguous datasets, read whole; closed at once
+                for name in keys:
+                    keys[name].append(f[name][:].astype(np.int64))
+            source.append(np.full(n, root_index, dtype=np.int64))
+        cat = (lambda parts: np.concatenate(parts) if parts else np.zeros(0, np.int64))
+        return (cat(source),) + tuple(cat(keys[name]) for name in ("clip", "mirrored", "terrain", "frame"))
+
 
 class ChunkBlockSampler(Sampler):
-    """Yields the dataset's chunk-aligned row blocks as range objects, in a seeded order.
+    """Yields groups of `group` chunk-aligned row blocks, as arrays of global row numbers.
 
-    The order is a permutation of the blocks drawn from torch.Generator(seed + epoch): the same
-    for the same (seed, epoch) whatever the number of workers; set_epoch() changes it.
+    The blocks are permuted with torch.Generator(seed + epoch), cut into consecutive groups of
+    `group` blocks, and (with shuffle) the rows of each group are permuted with the same
+    generator: so one item is ~group x chunk rows from `group` random places of the dataset, in
+    random order. The order is the same for the same (seed, epoch) whatever the number of
+    workers; set_epoch() changes it. Every row is in exactly one item per epoch. The sampler
+    runs in the main process and only draws numbers; the workers read (one hyperslab per block)
+    and gather the rows in this order (MocapShards._read_rows).
     """
 
-    def __init__(self, dataset, shuffle=True, seed=0):
+    def __init__(self, dataset, shuffle=True, seed=0, group=4):
         self.blocks = dataset.blocks()
-        self.shuffle, self.seed, self.epoch = shuffle, int(seed), 0
+        self.shuffle, self.seed, self.epoch, self.group = shuffle, int(seed), 0, int(group)
 
     def set_epoch(self, epoch):
         self.epoch = int(epoch)
 
     def order(self):
+        """The block order of this epoch (list of block indices)."""
         if not self.shuffle:
             return list(range(len(self.blocks)))
         g = torch.Generator().manual_seed(self.seed + self.epoch)
         return torch.randperm(len(self.blocks), generator=g).tolist()
 
     def __iter__(self):
-        for b in self.order():
-            yield range(*self.blocks[b])
+        order = self.order()
+        g = torch.Generator().manual_seed(self.seed + self.epoch + 1_000_003)
+        for a in range(0, len(order), self.group):
+            rows = np.concatenate([np.arange(*self.blocks[b], dtype=np.int64) for b in order[a:a + self.group]])
+            if self.shuffle:
+                rows = rows[torch.randperm(rows.size, generator=g).numpy()]
+            yield rows
 
     def __len__(self):
-        return len(self.blocks)
+        return -(-len(self.blocks) // self.group)
+
+
+class SequenceSampler(Sampler):
+    """Yields windows of `length` rows of one clip, mirrored flag and terrain variant with
+    consecutive frames (from /clip, /mirrored, /terrain, /frame), as arrays of global row numbers
+    in frame order, `batch` windows at a time ([batch, length] int64: dataset[w] reads them and
+    x.view(batch, length, -1) makes sequences). Windows start every `stride` rows of a run
+    (default: length, no overlap); a run shorter than length gives none. Seeded order as in
+    ChunkBlockSampler; the rows of a window are stored contiguously (the shards keep a clip's
+    rows per variant by frame), so each window is one hyperslab read.
+    """
+
+    def __init__(self, dataset, length, batch, stride=None, shuffle=True, seed=0, drop_last=True):
+        self.length, self.batch, self.drop_last = int(length), int(batch), drop_last
+        self.shuffle, self.seed, self.epoch = shuffle, int(seed), 0
+        source, clip, mirrored, terrain, frame = dataset.row_keys()
+        order = np.lexsort((frame, terrain, mirrored, clip, source))  # by sequence, then by frame
+        same = np.ones(max(order.size - 1, 0), dtype=bool)
+        for key in (source, clip, mirrored, terrain):
+            same &= np.diff(key[order]) == 0
+        same &= np.diff(frame[order]) == 1
+        cut = np.nonzero(~same)[0] + 1
+        starts = [a + o for a, b in zip(np.r_[0, cut], np.r_[cut, order.size])
+                  for o in range(0, b - a - self.length + 1, int(stride or length))]
+        self.windows = (order[np.asarray(starts, dtype=np.int64)[:, None] + np.arange(self.length)]
+                        if starts else np.zeros((0, self.length), np.int64))
+        self.runs = cut.size + 1 if order.size else 0
+
+    def set_epoch(self, epoch):
+        self.epoch = int(epoch)
+
+    def __iter__(self):
+        n = len(self.windows)
+        if self.shuffle:
+            perm = torch.randperm(n, generator=torch.Generator().manual_seed(self.seed + self.epoch)).numpy()
+        else:
+            perm = np.arange(n)
+        for a in range(0, len(self) * self.batch, self.batch):
+            yield self.windows[perm[a:a + self.batch]]
+
+    def __len__(self):
+        n = len(self.windows)
+        return n // self.batch if self.drop_last else -(-n // self.batch)
 
 
 def worker_init_fn(worker_id):
@@ -204,53 +307,52 @@ def worker_init_fn(worker_id):
     get_worker_info().dataset.open()
 
 
-def make_loader(dataset, seed=0, workers=0, shuffle=True, multiprocessing_context=None):
-    """A DataLoader whose items are whole chunk blocks (x [n, x_dim], y [n, y_dim]).
+def make_loader(dataset, seed=0, workers=0, shuffle=True, multiprocessing_context=None, sampler=None, group=4,
+                reuse_buffers=True):
+    """A DataLoader whose items are the shuffled rows of `group` chunk blocks (x [n, x_dim],
+    y [n, y_dim]; ChunkBlockSampler), or what `sampler` yields (e.g. a SequenceSampler's windows).
 
-    batch_size=None: the sampler's ranges go to dataset[range] as they are, so each worker reads
-    whole chunks. Workers persist across epochs (sampler.set_epoch still applies: the sampler
-    runs in the main process). Batches come back in sampler order whatever the worker count.
+    batch_size=None: the sampler's row arrays go to dataset[rows] as they are, so each worker
+    reads whole chunks and does the shuffling gather itself, into shared memory; the main
+    process only cuts batches (batches()). Workers persist across epochs (sampler.set_epoch
+    still applies: the sampler runs in the main process). Items come back in sampler order
+    whatever the worker count.
+
+    reuse_buffers (with workers): each worker writes its items into a ring of 6 shared-memory
+    buffers, reused in turn (what makes workers faster than none, see _output). Consume items
+    as they come (a training step per batch, as batches() and the examples do); to keep an item
+    or batch beyond the next few, clone() it, or pass reuse_buffers=False.
     """
+    dataset.ring = 6 if reuse_buffers and workers > 0 else 0
     if workers > 0:
         dataset.close()  # no handle of this process may be inherited by the forked workers
-    return DataLoader(dataset, sampler=ChunkBlockSampler(dataset, shuffle=shuffle, seed=seed),
+    sampler = sampler if sampler is not None else ChunkBlockSampler(dataset, shuffle=shuffle, seed=seed, group=group)
+    return DataLoader(dataset, sampler=sampler,
                       batch_size=None, num_workers=workers,
                       worker_init_fn=worker_init_fn if workers > 0 else None,
                       persistent_workers=workers > 0,
                       multiprocessing_context=multiprocessing_context if workers > 0 else None)
 
 
-def shuffled_batches(blocks, batch_size, seed=0, epoch=0, mix=2, drop_last=True):
-    """Re-batches chunk blocks into shuffled mini-batches of batch_size rows.
-
-    Rows are shuffled within a buffer of `mix` consecutive blocks (plus the rows left over from
-    the previous buffer), with torch.Generator(seed + epoch): deterministic. Every row of every
-    block is yielded once, except that drop_last drops the final partial batch (< batch_size
-    rows) of the epoch.
-    """
-    g = torch.Generator().manual_seed(int(seed) + int(epoch))
-    pending, count = [], 0
-
-    def emit(parts, final):
-        merged = [torch.cat(t) for t in zip(*parts)]
-        perm = torch.randperm(merged[0].shape[0], generator=g)  # one permutation for x, y (and rows)
-        merged = [t[perm] for t in merged]
-        n = merged[0].shape[0]
+def batches(items, batch_size, drop_last=True):
+    """Cuts the loader's items (already shuffled rows, see ChunkBlockSampler) into mini-batches
+    of batch_size rows: views of the items, except one batch per item that joins the rest of
+    the previous item to its start. Every row is yielded once, except that drop_last drops the
+    final partial batch (< batch_size rows). Costs the main process almost nothing."""
+    rest = None
+    for item in items:
+        if rest is not None:
+            need = batch_size - rest[0].shape[0]
+            head = tuple(torch.cat([r, t[:need]]) for r, t in zip(rest, item))
+            item = tuple(t[need:] for t in item)
+            if head[0].shape[0] < batch_size:
+                rest = head
+                continue
+            yield head
+        n = item[0].shape[0]
         full = n - n % batch_size
-        batches = [tuple(t[a:a + batch_size] for t in merged) for a in range(0, full, batch_size)]
-        rest = [tuple(t[full:] for t in merged)] if full < n else []
-        if final and rest and not drop_last:
-            batches.append(rest[0])
-            rest = []
-        return batches, rest
-
-    for block in blocks:
-        pending.append(block)
-        count += 1
-        if count == mix:
-            batches, pending = emit(pending, final=False)
-            count = 0
-            yield from batches
-    if pending:
-        batches, _ = emit(pending, final=True)
-        yield from batches
+        for a in range(0, full, batch_size):
+            yield tuple(t[a:a + batch_size] for t in item)
+        rest = tuple(t[full:] for t in item) if full < n else None
+    if rest is not None and not drop_last:
+        yield rest

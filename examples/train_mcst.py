@@ -25,52 +25,37 @@ shape), never by hard-coded column numbers. The rows are already normalised (doc
 so the loss is a plain MSE on normalised Y. Prints the loss per step; exits 1 if the mean of
 the last 5 steps is not below the mean of the first 5. Deterministic for a given seed.
 """
-import argparse
 import os
 import sys
-import time
-
-try:
-    import torch
-    from torch import nn
-except ImportError:  # fail, do not skip: run.sh installs python3-torch
-    print("train_mcst.py: PyTorch is missing; install it with: apt-get install python3-torch "
-          "(./run.sh installs it)", file=sys.stderr)
-    sys.exit(1)
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from mcst_dataset import MocapShards, make_loader, shuffled_batches  # noqa: E402
+import training  # noqa: E402  (exits with a message when PyTorch is missing)
+from mcst_dataset import MocapShards, batches, make_loader  # noqa: E402
+from training import TRAJECTORY, LayoutBlocks  # noqa: E402
 
-TRAJECTORY_BLOCKS = ("trajectory_positions", "trajectory_directions", "trajectory_heights", "trajectory_gaits")
+import torch  # noqa: E402
+from torch import nn  # noqa: E402
 
 
 class LayoutSlicer:
     """Cuts a batch of X rows [B, x_dim] into the model's inputs, using the layout's blocks."""
 
     def __init__(self, layout):
-        if layout.get("name") != "mcst":
-            raise SystemExit(f"train_mcst.py needs the mcst layout ([features] layout = \"mcst\"), "
-                             f"this dataset has {layout.get('name')!r}")
-        blocks = {b["name"]: b for b in layout["x"]}
-        missing = [n for n in ("fine_past", "coarse_past") + TRAJECTORY_BLOCKS if n not in blocks]
-        if missing:
-            raise SystemExit(f"the layout has no block(s) {', '.join(missing)}")
-        self.fine, self.coarse = blocks["fine_past"], blocks["coarse_past"]
-        self.trajectory = [blocks[n] for n in TRAJECTORY_BLOCKS]
-        k_fine, self.joints, c_fine = self.fine["shape"]      # [K, J, 6]
-        k_coarse, self.groups, c_coarse = self.coarse["shape"]  # [K, G, 6]
+        self.blocks = LayoutBlocks(layout, "x")
+        self.blocks.require("fine_past", "coarse_past", *TRAJECTORY, layout="mcst", script="train_mcst.py")
+        k_fine, self.joints, c_fine = self.blocks["fine_past"]["shape"]      # [K, J, 6]
+        k_coarse, self.groups, c_coarse = self.blocks["coarse_past"]["shape"]  # [K, G, 6]
         assert c_fine == 6 and c_coarse == 6 and k_fine == k_coarse, "past blocks are not [K, *, 6]"
         self.past_frames = k_fine
         self.fine_width = self.joints * 6
         self.coarse_width = self.groups * 6
-        self.trajectory_width = sum(b["stop"] - b["start"] for b in self.trajectory)
+        self.trajectory_width = self.blocks.width(TRAJECTORY)
 
     def __call__(self, x):
         batch = x.shape[0]
-        fine = x[:, self.fine["start"]:self.fine["stop"]].reshape(batch, self.past_frames, self.fine_width)
-        coarse = x[:, self.coarse["start"]:self.coarse["stop"]].reshape(batch, self.past_frames, self.coarse_width)
-        trajectory = torch.cat([x[:, b["start"]:b["stop"]] for b in self.trajectory], dim=1)
-        return fine, coarse, trajectory
+        fine = self.blocks.take(x, ["fine_past"]).reshape(batch, self.past_frames, self.fine_width)
+        coarse = self.blocks.take(x, ["coarse_past"]).reshape(batch, self.past_frames, self.coarse_width)
+        return fine, coarse, self.blocks.take(x, TRAJECTORY)
 
 
 class PastEncoder(nn.Module):
@@ -131,76 +116,24 @@ class MCST(nn.Module):
         return self.head(torch.cat([decoded, query[:, 0]], dim=1))
 
 
-def batches_forever(loader, batch_size, seed):
-    """Shuffled mini-batches, epoch after epoch (each epoch: a new seeded block order)."""
-    epoch = 0
-    while True:
-        loader.sampler.set_epoch(epoch)
-        yield from shuffled_batches(loader, batch_size, seed=seed, epoch=epoch)
-        epoch += 1
-
-
 def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("dataset", nargs="+", metavar="DATASET_DIR")
-    parser.add_argument("--steps", type=int, default=40)
-    parser.add_argument("--workers", type=int, default=0, help="DataLoader worker processes (0: read in this process)")
-    parser.add_argument("--batch", type=int, default=64)
-    parser.add_argument("--lr", type=float, default=1e-3)
-    parser.add_argument("--seed", type=int, default=1)
-    parser.add_argument("--threads", type=int, default=1, help="torch intra-op threads (1: reproducible, CI-friendly)")
-    args = parser.parse_args(argv)
-    if args.steps < 10:
-        parser.error("--steps must be at least 10 (the check compares the first 5 and the last 5 steps)")
-
-    started = time.monotonic()
-    torch.manual_seed(args.seed)
-    torch.set_num_threads(args.threads)
-    torch.use_deterministic_algorithms(True)
-
+    args = training.parse_args(training.parser(__doc__.split("\n")[0]), argv)
     train = MocapShards(args.dataset, split="train")
     if len(train) < args.batch:
         raise SystemExit(f"only {len(train)} training rows, fewer than one batch of {args.batch}")
     slicer = LayoutSlicer(train.layout())
     model = MCST(slicer, train.y_dim)
-    optimiser = torch.optim.Adam(model.parameters(), lr=args.lr)
     loader = make_loader(train, seed=args.seed, workers=args.workers)
     print(f"{', '.join(args.dataset)}: {len(train)} training rows in {len(train.paths)} shard(s), "
           f"{len(loader)} chunk blocks; x_dim {train.x_dim}, y_dim {train.y_dim}")
     print(f"tokens: {slicer.past_frames} fine x {slicer.fine_width} ({slicer.joints} joints x 6), "
           f"{slicer.past_frames} coarse x {slicer.coarse_width} ({slicer.groups} groups x 6), "
-          f"trajectory query {slicer.trajectory_width}; "
-          f"{sum(p.numel() for p in model.parameters())} parameters")
+          f"trajectory query {slicer.trajectory_width}; {training.parameters(model)} parameters")
 
-    losses = []
-    model.train()
-    for step, (x, y) in zip(range(1, args.steps + 1), batches_forever(loader, args.batch, args.seed)):
-        loss = nn.functional.mse_loss(model(x), y)
-        optimiser.zero_grad()
-        loss.backward()
-        optimiser.step()
-        losses.append(loss.item())
-        print(f"step {step:4d}  loss {losses[-1]:.4f}", flush=True)
-
-    val = MocapShards(args.dataset, split="val")
-    if len(val):
-        model.eval()
-        total, rows = 0.0, 0
-        with torch.no_grad():
-            for x, y in make_loader(val, shuffle=False):  # whole chunk blocks, in order
-                total += nn.functional.mse_loss(model(x), y, reduction="sum").item() / y.shape[1]
-                rows += y.shape[0]
-        print(f"validation loss {total / rows:.4f} over {rows} rows")
-    else:
-        print("no validation split (a dataset of a single capture has none)")
-
-    first, last = sum(losses[:5]) / 5, sum(losses[-5:]) / 5
-    print(f"loss: first 5 steps {first:.4f}, last 5 steps {last:.4f} ({last / first:.2f}x) "
-          f"in {time.monotonic() - started:.1f} s")
-    if not last < first:
-        print("train_mcst.py: FAILED: the loss did not fall", file=sys.stderr)
-        return 1
-    return 0
+    losses = training.fit(model, training.batches_forever(loader, lambda items: batches(items, args.batch)),
+                          training.mse, args.steps, args.lr)
+    training.validate(model, make_loader(MocapShards(args.dataset, split="val"), shuffle=False), training.mse)
+    return training.falling("train_mcst.py", losses, args.started)
 
 
 if __name__ == "__main__":

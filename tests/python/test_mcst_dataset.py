@@ -7,8 +7,10 @@ For each split of the dataset: the chunk blocks tile the rows, lie inside one sh
 aligned to the shards' /X chunks; the sampler's order is a seeded permutation (same seed and
 epoch -> same order); one epoch through a DataLoader (in-process, 2 forked workers, 2 spawned
 workers, which pickles the dataset) yields every row exactly once, equal to h5py's direct read
-of it, as float32 tensors, without the main process ever opening a shard; shuffled_batches
-keeps X, Y and the row numbers together and yields every row once per epoch. Needs
+of it, as float32 tensors, without the main process ever opening a shard (with the workers'
+reused buffers and without); an item is the shuffled rows of whole chunk blocks; batches()
+keeps X, Y and the row numbers together and yields every row once per epoch; SequenceSampler
+windows are consecutive frames of one clip, mirrored flag and terrain variant. Needs
 python3-torch (fails, does not skip, without it: run.sh installs it), python3-h5py,
 python3-numpy. Exits non-zero with a message on the first failure.
 """
@@ -27,7 +29,7 @@ except ImportError:
     sys.exit(1)
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "examples"))
-from mcst_dataset import ChunkBlockSampler, MocapShards, make_loader, shuffled_batches  # noqa: E402
+from mcst_dataset import ChunkBlockSampler, MocapShards, SequenceSampler, batches, make_loader  # noqa: E402
 
 
 class Failure(Exception):
@@ -64,8 +66,8 @@ def check_epoch(name, ds, loader, x_all, y_all, in_workers):
         check(isinstance(x, torch.Tensor) and x.dtype == torch.float32 and y.dtype == torch.float32,
               f"{name}: a block is not float32 tensors ({type(x)}, {getattr(x, 'dtype', None)})")
         check(x.shape[0] == y.shape[0] == rows.shape[0], f"{name}: block shapes {x.shape}, {y.shape}, {rows.shape}")
-        got_x.append(x.numpy())
-        got_y.append(y.numpy())
+        got_x.append(x.numpy().copy())  # kept past the next items: copied (reused worker buffers)
+        got_y.append(y.numpy().copy())
         got_rows.append(rows.numpy())
     rows = np.concatenate(got_rows) if got_rows else np.zeros(0, np.int64)
     check(rows.tolist() == order, f"{name}: the loader's blocks are not in the sampler's order")
@@ -128,35 +130,89 @@ def check_split(root, split):
           f"{split}: rows {a}:{z} differ from h5py's read")
     ds.close()
 
+    # Items: the rows of `group` whole chunk blocks, shuffled (every row of a block in one item).
+    sampler = ChunkBlockSampler(ds, seed=3, group=2)
+    block_of = np.zeros(len(ds), np.int64)
+    for n, (a, b) in enumerate(blocks):
+        block_of[a:b] = n
+    for item in sampler:
+        got = set(block_of[item].tolist())
+        check(len(got) <= 2 and sum(blocks[n][1] - blocks[n][0] for n in got) == item.size,
+              f"{split}: an item of group 2 is not the rows of two whole blocks")
+    if len(blocks) > 1:
+        item = next(iter(sampler))
+        check(not np.array_equal(item, np.sort(item)), f"{split}: the rows of an item are in row order")
+
     # One epoch per loader kind; lazily opened handles in the workers only.
-    for name, workers, context in (("in-process", 0, None), ("2 forked workers", 2, "fork"),
-                                   ("2 spawned workers", 2, "spawn")):
+    for name, workers, context, reuse in (("in-process", 0, None, True), ("2 forked workers", 2, "fork", True),
+                                          ("2 spawned workers", 2, "spawn", True),
+                                          ("2 forked workers, new buffers", 2, "fork", False)):
         ds_run = MocapShards(root, split=split, return_index=True)
-        loader = make_loader(ds_run, seed=3, workers=workers, multiprocessing_context=context)
+        loader = make_loader(ds_run, seed=3, workers=workers, multiprocessing_context=context, reuse_buffers=reuse)
         for epoch in (0, 1):
             loader.sampler.set_epoch(epoch)
             check_epoch(f"{split}, {name}, epoch {epoch}", ds_run, loader, x_all, y_all, in_workers=workers > 0)
+        if not reuse:  # without reuse, items may be kept as they are
+            kept = list(loader)
+            check(all(np.array_equal(x.numpy(), x_all[r.numpy()]) for x, _, r in kept),
+                  f"{split}, {name}: kept items changed")
         del loader
 
-    # Shuffled mini-batches: x, y and row numbers stay together; every row once per epoch.
+    # Mini-batches: x, y and row numbers stay together; every row once per epoch.
     ds_run = MocapShards(root, split=split, return_index=True)
     loader = make_loader(ds_run, seed=3, workers=2)
     for epoch in (0, 1):
         loader.sampler.set_epoch(epoch)
         seen = []
-        for x, y, rows in shuffled_batches(loader, batch_size=64, seed=3, epoch=epoch, drop_last=False):
+        for x, y, rows in batches(loader, batch_size=64, drop_last=False):
             check(x.shape[0] <= 64, f"{split}: a batch of {x.shape[0]} rows")
             r = rows.numpy()
             check(np.array_equal(x.numpy(), x_all[r]) and np.array_equal(y.numpy(), y_all[r]),
-                  f"{split}: a shuffled batch's X or Y rows do not match its row numbers")
+                  f"{split}: a batch's X or Y rows do not match its row numbers")
             seen.extend(r.tolist())
-        check(sorted(seen) == list(range(len(ds_run))), f"{split}, epoch {epoch}: shuffled batches do not yield every row once")
+        check(sorted(seen) == list(range(len(ds_run))), f"{split}, epoch {epoch}: the batches do not yield every row once")
         if len(seen) > 1:
-            check(seen != sorted(seen), f"{split}: shuffled batches are in row order")
-        dropped = sum(b[0].shape[0] for b in shuffled_batches(loader, 64, seed=3, epoch=epoch, drop_last=True))
-        check(dropped == len(ds_run) - len(ds_run) % 64 or len(ds_run) < 64,
-              f"{split}: drop_last kept {dropped} of {len(ds_run)} rows")
+            check(seen != sorted(seen), f"{split}: the batches are in row order")
+        kept = sum(b[0].shape[0] for b in batches(loader, 64, drop_last=True))
+        check(kept == len(ds_run) - len(ds_run) % 64 or len(ds_run) < 64,
+              f"{split}: drop_last kept {kept} of {len(ds_run)} rows")
+    check_sequences(root, split, x_all)
     print(f"{split}: every row once per epoch, equal to h5py (in-process, forked and spawned workers)")
+
+
+def check_sequences(root, split, x_all):
+    """SequenceSampler: windows of consecutive frames of one clip, mirrored flag and variant,
+    as many as the runs hold, read equal to h5py (2 workers)."""
+    ds = MocapShards(root, split=split, return_index=True)
+    source, clip, mirrored, terrain, frame = ds.row_keys()
+    length, batch = 16, 4
+    sampler = SequenceSampler(ds, length, batch, seed=5)
+    w = sampler.windows
+    check(w.shape[1:] == (length,), f"{split}: windows of shape {w.shape}")
+    if len(w):
+        for key, name in ((clip, "clip"), (mirrored, "mirrored"), (terrain, "terrain")):
+            check(bool(np.all(key[w] == key[w[:, :1]])), f"{split}: a window mixes values of /{name}")
+        check(bool(np.all(np.diff(frame[w], axis=1) == 1)), f"{split}: a window's frames are not consecutive")
+        check(len(np.unique(w)) == w.size, f"{split}: windows overlap with the default stride")
+    # Expected count: per (clip, mirrored, terrain) run of consecutive frames, floor(len / length).
+    expected, runs = 0, 0
+    for c, m, t in set(zip(clip.tolist(), mirrored.tolist(), terrain.tolist())):
+        f = np.sort(frame[(clip == c) & (mirrored == m) & (terrain == t)])
+        for run in np.split(f, np.nonzero(np.diff(f) != 1)[0] + 1):
+            expected += run.size // length
+            runs += 1
+    check(len(w) == expected and sampler.runs == runs,
+          f"{split}: {len(w)} windows in {sampler.runs} runs, expected {expected} in {runs}")
+    check(len(sampler) == len(w) // batch, f"{split}: {len(sampler)} batches of {batch} from {len(w)} windows")
+    seen = []
+    for x, y, rows in make_loader(ds, workers=2, sampler=sampler):
+        r = rows.numpy()
+        check(x.shape[0] == batch * length and np.array_equal(x.numpy(), x_all[r]),
+              f"{split}: a sequence batch differs from h5py's read")
+        seen.extend(r.reshape(batch, length)[:, 0].tolist())
+    check(len(seen) == len(sampler) * batch and set(seen) <= set(w[:, 0].tolist()),
+          f"{split}: the sequence batches do not start at the sampler's windows")
+    print(f"{split}: {len(w)} sequences of {length} frames in {runs} runs, read equal to h5py")
 
 
 def main(root):
