@@ -3,15 +3,20 @@
 
 Usage: test_read_shards.py DATASET_DIR   (output.dir of a finished build; this builds nothing)
 
-Runs the README's snippet (between the "snippet" markers below, printed on success so that it
-can be pasted into the README) and checks: the shards' shapes against the manifest and the
-layout JSON; that the layout slices X into its blocks and fine_past reshapes into (K, J*6)
-tokens; that the normalised training columns have mean about 0 (|mean| < 1e-3 per column, per
-block) and that each channel group's mean column std equals the block's weight (0.1 for the
-joint blocks with the default [stats]). Exits non-zero with a message on the first failure.
-Needs only python3-h5py and python3-numpy (Debian 12), no torch.
+Runs the README's snippet, extracted from README.md's "Reading the shards from Python" section
+as printed (its "out/demo" replaced by DATASET_DIR, so the README cannot drift from this test):
+one epoch of its DataLoader (2 workers) must give every (X, Y) row pair of the training shards
+exactly once, shuffled. Then checks: the shards' shapes against the manifest and the layout
+JSON; that the layout slices X into its blocks and fine_past reshapes into (K, J*6) tokens;
+that the normalised training columns have mean about 0 (|mean| < 1e-3 per column, per block)
+and that each channel group's mean column std equals the block's weight (0.1 for the joint
+blocks with the default [stats]). Exits non-zero with a message on the first failure. Needs
+python3-torch (the snippet's DataLoader), python3-h5py and python3-numpy (Debian 12).
 """
+import collections
 import json
+import os
+import re
 import sys
 
 try:
@@ -19,31 +24,16 @@ try:
 except ImportError:  # pragma: no cover
     tomllib = None
 
+import h5py
 import numpy as np
 
-# --- snippet begin
-import json, os, h5py, numpy as np
+try:
+    import torch
+except ImportError:
+    print("test_read_shards: FAILED: PyTorch is missing (apt-get install python3-torch; run.sh installs it)",
+          file=sys.stderr)
+    sys.exit(1)
 
-class MocapShards:  # map-style: DataLoader(MocapShards("out/demo"), batch_size=256, shuffle=True, num_workers=4)
-    def __init__(self, root, split="train"):
-        shards = [s for s in json.load(open(f"{root}/manifest.json"))["shards"] if s["split"] == split]
-        self.paths = [f"{root}/{s['name']}" for s in shards]
-        self.starts = np.cumsum([0] + [s["rows"] for s in shards])
-        self.files, self.pid = None, None
-    def __len__(self):
-        return int(self.starts[-1])
-    def __getitem__(self, i):
-        if self.pid != os.getpid():  # first use in this process: each DataLoader worker opens its own
-            self.files, self.pid = [h5py.File(p, "r") for p in self.paths], os.getpid()
-        k = int(np.searchsorted(self.starts, i, side="right")) - 1
-        return self.files[k]["X"][i - self.starts[k]], self.files[k]["Y"][i - self.starts[k]]
-
-# Rows are normalised (raw = x * f["norm/X_std"] + f["norm/X_mean"]); the layout slices them, e.g.
-# fine_past as K tokens of J*6 (positions and velocities of J joints at past frame k):
-#   layout = json.loads(h5py.File(ds.paths[0], "r").attrs["layout"])
-#   b = next(b for b in layout["x"] if b["name"] == "fine_past")
-#   tokens = x[b["start"]:b["stop"]].reshape(b["shape"][0], -1)
-# --- snippet end
 
 
 class Failure(Exception):
@@ -56,9 +46,39 @@ def check(condition, message):
 
 
 def snippet_text():
-    text = open(__file__, encoding="utf-8").read()
-    begin = text.index("# --- snippet begin\n") + len("# --- snippet begin\n")
-    return text[begin:text.index("# --- snippet end")]
+    """The python block of README.md's "Reading the shards from Python" section, as printed."""
+    readme = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "README.md")
+    text = open(readme, encoding="utf-8").read()
+    section = text[text.index("### Reading the shards from Python"):]
+    match = re.search(r"```python\n(.*?)```", section, re.S)
+    check(match is not None, "README.md: no python block under 'Reading the shards from Python'")
+    return match.group(1)
+
+
+def run_snippet(root):
+    """Runs the snippet with its dataset directory "out/demo" replaced by root; its names."""
+    text = snippet_text()
+    check('"out/demo"' in text, 'the README snippet does not read "out/demo"')
+    namespace = {"__name__": "readme_snippet"}
+    exec(compile(text.replace('"out/demo"', repr(root)), "README.md", "exec"), namespace)
+    for name in ("MocapShards", "loader", "xb", "yb"):
+        check(name in namespace, f"the README snippet defines no {name}")
+    return namespace
+
+
+def check_epoch(loader, x_all, y_all):
+    """One epoch of the snippet's loader: every (x, y) row pair once, not in storage order."""
+    want = collections.Counter(x.tobytes() + y.tobytes() for x, y in zip(x_all, y_all))
+    got, first = collections.Counter(), None
+    for x, y in loader:
+        check(x.dtype == torch.float32 and x.shape[0] == y.shape[0] and x.shape[1:] == x_all.shape[1:],
+              f"an item is {x.dtype} {tuple(x.shape)}, {tuple(y.shape)}")
+        x, y = x.numpy(), y.numpy()
+        first = x if first is None else first
+        got.update(a.tobytes() + b.tobytes() for a, b in zip(x, y))
+    check(got == want, f"one epoch gave {sum(got.values())} rows ({len(got - want)} not in the shards), "
+          f"expected each of the {len(x_all)} rows once")
+    check(not np.array_equal(first[:16], x_all[:16]), "the first rows of the epoch are the first rows of the shards")
 
 
 def weights_from_config(config_text):
@@ -80,10 +100,17 @@ def main(root):
     check(manifest.get("format_version") == 1, "manifest format_version is not 1")
     x_dim, y_dim = manifest["layout"]["x_dim"], manifest["layout"]["y_dim"]
 
-    ds = MocapShards(root, "train")
-    check(len(ds) == manifest["totals"]["train_rows"],
-          f"the dataset has {len(ds)} rows, the manifest {manifest['totals']['train_rows']} training rows")
-    check(len(ds) > 0, "no training rows")
+    snippet = run_snippet(root)  # runs one epoch as printed (the loop over mini-batches)
+    ds = snippet["MocapShards"](root, "train")
+    rows = sum(b - a for _, a, b in ds.blocks)
+    check(rows == manifest["totals"]["train_rows"],
+          f"the dataset's chunks hold {rows} rows, the manifest {manifest['totals']['train_rows']} training rows")
+    check(rows > 0, "no training rows")
+    xs_all = np.concatenate([h5py.File(p, "r")["X"][:] for p in ds.paths])
+    ys_all = np.concatenate([h5py.File(p, "r")["Y"][:] for p in ds.paths])
+    check_epoch(snippet["loader"], xs_all, ys_all)
+    check(tuple(snippet["xb"].shape[1:]) == (x_dim,) and 0 < snippet["xb"].shape[0] <= 256,
+          f"the snippet's last mini-batch is {tuple(snippet['xb'].shape)}")
 
     # Shapes and attributes of every shard.
     for entry in manifest["shards"]:
@@ -121,8 +148,9 @@ def main(root):
             stop = b["stop"]
         check(stop == dim, f"the {side} blocks cover {stop} columns of {dim}")
 
-    # One row through the snippet's class; fine_past as (K, J*6) tokens.
-    x, y = ds[len(ds) - 1]
+    # The last row through the snippet's class; fine_past as (K, J*6) tokens.
+    x, y = (part[-1] for part in ds[len(ds) - 1])
+    check(np.array_equal(x, xs_all[-1]) and np.array_equal(y, ys_all[-1]), "the last chunk's last row differs from h5py")
     check(x.shape == (x_dim,) and y.shape == (y_dim,), f"a row is {x.shape}, {y.shape}")
     fine = next((b for b in layout["x"] if b["name"] == "fine_past"), None)
     if fine is not None:  # mcst; pfnn has no past-frame tokens
@@ -138,8 +166,7 @@ def main(root):
         check(layout["name"] != "mcst", "an mcst layout without a fine_past block")
 
     # Normalised training columns: mean ~ 0; each channel group's mean column std = w.
-    xs = np.concatenate([h5py.File(p, "r")["X"][:] for p in ds.paths]).astype(np.float64)
-    ys = np.concatenate([h5py.File(p, "r")["Y"][:] for p in ds.paths]).astype(np.float64)
+    xs, ys = xs_all.astype(np.float64), ys_all.astype(np.float64)
     report = []
     for side, values, zero in (("x", xs, zero_x), ("y", ys, zero_y)):
         mean, std = values.mean(axis=0), values.std(axis=0)
@@ -162,8 +189,7 @@ def main(root):
 
     print(f"{root}: {len(manifest['shards'])} shards, {len(ds)} training rows, x_dim {x_dim}, y_dim {y_dim}")
     print("\n".join(report))
-    print("\nREADME snippet (checked by this test):\n")
-    print(snippet_text())
+    print("README snippet: one epoch, every row once, shuffled")
     return 0
 
 
