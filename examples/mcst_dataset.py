@@ -1,19 +1,28 @@
 """A PyTorch Dataset over a mocapforge training set (docs/format.md), read by HDF5 chunk.
 
-    from mcst_dataset import MocapShards, make_loader, shuffled_batches
+    from mcst_dataset import MocapShards, batches, make_loader
     train = MocapShards("out/demo", split="train")       # reads manifest.json only
-    loader = make_loader(train, seed=1, workers=2)      # one item = one HDF5 chunk of rows
+    loader = make_loader(train, seed=1, workers=2)      # one item = the shuffled rows of 4 chunks
     for epoch in range(3):
-        loader.sampler.set_epoch(epoch)                 # another block order, still seeded
-        for x, y in shuffled_batches(loader, batch_size=64, seed=1, epoch=epoch):
+        loader.sampler.set_epoch(epoch)                 # another order, still seeded
+        for x, y in batches(loader, batch_size=64):
             ...                                         # x [64, x_dim], y [64, y_dim] float32
 
-Why by chunk: the shards' /X and /Y are chunked by rows (output.shard_rows, and HDF5 chunks of
-a few hundred rows). HDF5 reads (and, with compression, decompresses) whole chunks, so reading
-random single rows costs a whole chunk per row. Here the sampler yields chunk-aligned,
-contiguous row blocks, one hyperslab read each, in a seeded random block order; the rows are
-then shuffled within a small buffer of blocks (shuffled_batches). Every row is read exactly
-once per epoch.
+Why by chunk: the shards' /X and /Y are chunked by rows (HDF5 chunks of a few hundred rows).
+HDF5 reads (and, with compression, decompresses) whole chunks, so reading random single rows
+costs a whole chunk per row. Here the sampler (in the main process) draws a seeded random
+order of the chunk-aligned row blocks and, for each group of 4 blocks, a random order of their
+rows; a worker reads the blocks (one hyperslab each) and gathers the rows in that order. Every
+row is read exactly once per epoch.
+
+Why workers add throughput: a worker writes each item into one of a few shared-memory buffers
+that it reuses (_output), so sending an item moves no data and touches no new memory; torch's
+default copies every item into a fresh shared-memory segment, whose page faults cost more than
+the read itself (that made 2 workers slower than none). The main process only cuts batches.
+Keep a batch beyond the next few items only as a clone() (or make_loader(reuse_buffers=False)).
+
+SequenceSampler yields windows of consecutive frames of one clip and terrain variant (for
+recurrent models, train_lstm.py).
 
 Why lazily: an open h5py file must not cross a fork (DataLoader workers are forked from the
 main process) nor be pickled (the "spawn" start method). So __init__ reads only the manifest,
@@ -43,13 +52,13 @@ _ring = {}  # (pid, shape, dtype) -> [next index, buffers]
 
 def _output(shape, dtype, ring):
     """A tensor for a result. In the main process, plain memory. In a DataLoader worker, one of
-    a ring of `ring` tensors in shared memory, reused in turn (ring 0: a new one each time): sending a shared tensor moves no
-    data, and reusing it avoids the cost that made workers slower than no workers (torch copies
-    every result into a fresh shared-memory segment, ~14 ms of page faults per 4 MB item on the
-    bench machine, more than the read itself; the main process then faults the fresh pages in
-    again). A worker has at most prefetch_factor (2) items queued and the main process holds one
-    or two (batches()), so a buffer is rewritten only after the main process dropped it, as long
-    as a training loop does not keep batches beyond the next few items (clone() them to keep)."""
+    a ring of `ring` tensors in shared memory, reused in turn (ring 0: plain memory, which torch
+    then copies into a fresh shared segment). Sending a shared tensor moves no data, and reusing
+    it avoids fresh pages: a fresh 4 MB item costs ~14 ms of CPU in page faults on the bench
+    machine, a reused one ~0.5 ms for the whole read. A worker has at most prefetch_factor (2)
+    items queued and the main process holds one or two (batches()), so with 6 buffers one is
+    rewritten only after the main process dropped it, as long as the training loop does not
+    keep batches beyond the next few items (clone() them to keep)."""
     shape, dtype = tuple(int(n) for n in shape), np.dtype(dtype)
     if get_worker_info() is None or not np.prod(shape) or not ring:
         return torch.from_numpy(np.empty(shape, dtype))

@@ -125,7 +125,7 @@ def main(argv=None):
     model = MCST(slicer, train.y_dim)
     loader = make_loader(train, seed=args.seed, workers=args.workers)
     print(f"{', '.join(args.dataset)}: {len(train)} training rows in {len(train.paths)} shard(s), "
-          f"{len(loader)} chunk blocks; x_dim {train.x_dim}, y_dim {train.y_dim}")
+          f"{len(loader)} items of {loader.sampler.group} chunk blocks; x_dim {train.x_dim}, y_dim {train.y_dim}")
     print(f"tokens: {slicer.past_frames} fine x {slicer.fine_width} ({slicer.joints} joints x 6), "
           f"{slicer.past_frames} coarse x {slicer.coarse_width} ({slicer.groups} groups x 6), "
           f"trajectory query {slicer.trajectory_width}; {training.parameters(model)} parameters")

@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """Rows/s of the ways to read a mocapforge dataset from Python (issue 19): the README's snippet
 (extracted from README.md, run as printed: 2 workers), examples/mcst_dataset.py's loader with
-0, 1 and 2 workers, and raw h5py reads of the same shards; also the README snippet before
+0, 1 and 2 workers, and raw h5py reads of the same shards (a new array per read, and
+read_direct into one reused buffer: the floor); also the README snippet before
 issue 19 (shuffled single rows), with a small row budget since it is slow.
 
 Usage: bench_read.py DATASET_DIR [--rows N] [--repeat R] [--batch B] [--only NAME,...]
@@ -108,7 +109,7 @@ def main():
     p.add_argument("--single-rows", type=int, default=1500, help="row budget of the slow single-row reader")
     p.add_argument("--repeat", type=int, default=2)
     p.add_argument("--batch", type=int, default=256)
-    p.add_argument("--only", default="", help="comma-separated names: h5py, readme, loader-0, loader-1, loader-2, single-rows")
+    p.add_argument("--only", default="", help="comma-separated names: h5py, h5py-reuse, readme, loader-0, loader-1, loader-2, single-rows")
     args = p.parse_args()
     torch.set_num_threads(1)
     only = set(filter(None, args.only.split(",")))
@@ -117,14 +118,21 @@ def main():
     print(f"{args.dataset}: {len(ds)} training rows, x_dim {ds.x_dim}, y_dim {ds.y_dim}, /X {x_mb:.0f} MB, "
           f"chunks of {ds.chunk_rows()} rows; {os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.1f}")
 
-    def raw_h5py():  # chunk blocks in a random order, one hyperslab each, no DataLoader
+    def raw_h5py(reuse):  # chunk blocks in a random order, one hyperslab each, no DataLoader
         files = [h5py.File(path, "r") for path in ds.paths]
         blocks = ds.blocks()
+        x = np.empty((max(ds.chunk_rows()), ds.x_dim), np.float32)
+        y = np.empty((max(ds.chunk_rows()), ds.y_dim), np.float32)
         for b in np.random.default_rng(1).permutation(len(blocks)):
             a, z = blocks[b]
             k = int(np.searchsorted(ds.starts, a, side="right")) - 1
             lo, hi = a - int(ds.starts[k]), z - int(ds.starts[k])
-            yield files[k]["X"][lo:hi], files[k]["Y"][lo:hi]
+            if not reuse:  # a new array per read, as f["X"][a:b] gives
+                yield files[k]["X"][lo:hi], files[k]["Y"][lo:hi]
+                continue
+            files[k]["X"].read_direct(x, np.s_[lo:hi], np.s_[:hi - lo])
+            files[k]["Y"].read_direct(y, np.s_[lo:hi], np.s_[:hi - lo])
+            yield x[:hi - lo], y[:hi - lo]
 
     def example(workers):
         loader = make_loader(MocapShards(args.dataset), seed=1, workers=workers)
@@ -135,7 +143,8 @@ def main():
                                              num_workers=2)
         return lambda: iter(loader)
 
-    cases = [("h5py", "raw h5py, chunk blocks", lambda: raw_h5py),
+    cases = [("h5py", "raw h5py, chunk blocks", lambda: (lambda: raw_h5py(False))),
+             ("h5py-reuse", "raw h5py, read_direct, one buffer", lambda: (lambda: raw_h5py(True))),
              ("readme", "README snippet (2 workers)", lambda: readme(args.dataset, args.batch))]
     cases += [(f"loader-{w}", f"mcst_dataset loader, {w} workers", (lambda w=w: example(w))) for w in (0, 1, 2)]
     cases += [("single-rows", "single rows (README before), 2 w.", single_rows)]
