@@ -149,7 +149,11 @@ class MocapShards(Dataset):
     def open(self):
         """Opens this process's handles (once per process; a forked copy reopens its own)."""
         if self._pid != os.getpid():
-            self._files = [h5py.File(p, "r") for p in self.paths]
+            # rdcc_nbytes=0: no chunk cache. A shard's chunk (just under 1 MiB) fits h5py's default
+            # 1 MiB cache, so HDF5 would read every chunk into a freshly allocated cache slot and
+            # copy it out; without the cache it reads an uncompressed block straight into our
+            # buffer: ~10x less CPU per row (bench/read/). Whole blocks need no cache anyway.
+            self._files = [h5py.File(p, "r", rdcc_nbytes=0) for p in self.paths]
             self._pid = os.getpid()
 
     def close(self):
