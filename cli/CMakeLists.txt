@@ -13,6 +13,7 @@ add_executable(mocapforge
   command_stats.cc
   command_report.cc
   command_render.cc
+  command_view.cc
   command_terrain.cc
   stage_log.cc
 )

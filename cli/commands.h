@@ -33,6 +33,7 @@ void AddMergeStatsCommand(CLI::App& root, std::vector<Command>* commands);
 void AddStatsCommand(CLI::App& root, std::vector<Command>* commands);
 void AddReportCommand(CLI::App& root, std::vector<Command>* commands);
 void AddRenderCommand(CLI::App& root, std::vector<Command>* commands);
+void AddViewCommand(CLI::App& root, std::vector<Command>* commands);
 void AddTerrainCommand(CLI::App& root, std::vector<Command>* commands);
 
 // The options every stage command shares: -j/--threads, --force, --strict, --quiet.

@@ -62,6 +62,7 @@ int Main(int argc, char** argv) {
   AddStatsCommand(app, &commands);
   AddReportCommand(app, &commands);
   AddRenderCommand(app, &commands);
+  AddViewCommand(app, &commands);
   AddTerrainCommand(app, &commands);
   try {
     app.parse(argc, argv);

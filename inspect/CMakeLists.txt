@@ -8,6 +8,8 @@ add_library(mocapforge_inspect STATIC
   dataset_stats.cc
   html_report.cc
   render.cc
+  view.cc
+  view_page_js.cc
 )
 target_link_libraries(mocapforge_inspect
   PUBLIC mocapforge_pipeline nlohmann_json::nlohmann_json
