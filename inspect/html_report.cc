@@ -13,6 +13,7 @@
 #include "formats/config.h"
 #include "formats/file_io.h"
 #include "formats/json_access.h"
+#include "inspect/view.h"
 
 namespace mocapforge::inspect {
 namespace {
@@ -61,6 +62,15 @@ std::string Bytes(double bytes) {
     ++u;
   }
   return Fixed(bytes, u == 0 ? 0 : 1) + " " + units[u];
+}
+
+// A link to the viewer page written beside a render (<stem>.html, by `mocapforge view`), or ""
+// when there is none (docs/view.md).
+std::string ViewerLink(const std::string& svg_path) {
+  const fs::path page = fs::path(svg_path).replace_extension(".html");
+  std::error_code ec;
+  if (!fs::is_regular_file(page, ec)) return "";
+  return " <a class=\"viewer\" href=\"" + HtmlEscape(FileUrl(page.string())) + "\">play in 3D</a>";
 }
 
 std::string Base64(std::string_view data) {
@@ -686,7 +696,7 @@ Status MakeHtmlReport(const std::string& dir, const HtmlReportOptions& options, 
         continue;
       }
       h += "<figure><img alt=\"" + HtmlEscape(r.caption) + "\" src=\"data:image/svg+xml;base64," + Base64(svg) +
-           "\"><figcaption>" + HtmlEscape(r.caption) + " <span class=\"small\">(" + HtmlEscape(r.path) +
+           "\"><figcaption>" + HtmlEscape(r.caption) + ViewerLink(r.path) + " <span class=\"small\">(" + HtmlEscape(r.path) +
            ")</span></figcaption></figure>\n";
       ++result->renders;
     }

@@ -427,6 +427,8 @@ function measure(info) {
   status.dataset.samples = String(info.samples);
   status.dataset.bones = String(info.bones);
   status.dataset.cells = String(info.cells);
+  const r = view.getBoundingClientRect();
+  status.dataset.rect = [r.left, r.top, r.width, r.height].map(Math.round).join(',');
   status.dataset.ready = '1';
 }
 
