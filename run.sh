@@ -15,7 +15,7 @@ PACKAGES=(
   libssl-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   clang
-  python3-h5py python3-numpy python3-torch
+  python3-h5py python3-numpy python3-torch chromium
   parallel
 )
 

@@ -53,9 +53,11 @@ struct ViewOptions {
 Status LoadViewClip(const formats::Config& config, const std::string& id, int variant, ViewClip* out);
 
 // The page: UTF-8 HTML, no external reference. Ids for tests: canvas#view, canvas#timeline,
-// pre#errors (every script error), #status (data-frame, data-ready, data-nonbg and data-hash of
-// the 3D canvas, data-timeline-nonbg, data-lit contact joints lit, data-samples trajectory
-// samples drawn), #play, #speed, #scrub, #counter. `#frame=N` opens it paused at frame N.
+// pre#errors (every script error), #status (written when paused: data-frame, data-ready,
+// data-nonbg, data-pixels and data-hash of the 3D canvas, data-rect its box on the page,
+// data-timeline-nonbg, data-contacts bits and data-lit joints lit, data-samples trajectory samples
+// and data-bones bones drawn, data-cells terrain quads, data-draw-ms), #play, #speed, #scrub,
+// #counter. `#frame=N` opens it paused at frame N (`&dist=M&yaw=DEG&pitch=DEG` set the camera).
 std::string MakeViewPage(const ViewClip& clip, const ViewOptions& options);
 
 // The JSON object the page reads (documented in docs/view.md).

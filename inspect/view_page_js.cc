@@ -427,6 +427,7 @@ function measure(info) {
   status.dataset.samples = String(info.samples);
   status.dataset.bones = String(info.bones);
   status.dataset.cells = String(info.cells);
+  status.dataset.drawMs = info.ms.toFixed(1);
   const r = view.getBoundingClientRect();
   status.dataset.rect = [r.left, r.top, r.width, r.height].map(Math.round).join(',');
   status.dataset.ready = '1';
@@ -437,7 +438,9 @@ const play = document.getElementById('play'), speed = document.getElementById('s
 const scrub = document.getElementById('scrub'), counter = document.getElementById('counter');
 let frame = 0, playing = false, position = 0, last = null;
 function draw() {
+  const started = performance.now();
   const info = drawFrame(frame);
+  info.ms = performance.now() - started;
   drawTimeline(frame);
   counter.textContent = 'frame ' + frame + ' / ' + (F - 1) + '  ·  ' + (frame / D.fps).toFixed(2) + ' s';
   if (!playing) measure(info);
