@@ -392,7 +392,7 @@ function drawTimelineBase() {
     g.fillText(D.gait_classes[k], lx + 16, y);
     lx += 70;
   }
-  g.fillText('dashed: terrain segment boundaries', lx + 10, y);
+  if (T.segments.length > 1) g.fillText('dashed: terrain segment boundaries', lx + 10, y);
   timelineBase = c;
 }
 function drawTimeline(f) {

@@ -186,7 +186,14 @@ def build_work_dirs():
                 '[terrain]\nmode = "flat"\n[output]\ndir = "out"\nwork = "work"\n')
     r = mocapforge('build', 'bandai.toml', '-j2', '--quiet', cwd=bandai)
     assert r.returncode == 0, 'Bandai build failed: ' + r.stderr
-    return demo, bandai
+    # The same capture ingested and labelled only: no terrain file, the floor plane.
+    floor = os.path.join(ARGS.scratch, 'floor')
+    shutil.copytree(os.path.join(bandai, 'captures'), os.path.join(floor, 'captures'))
+    shutil.copy(os.path.join(bandai, 'bandai.toml'), floor)
+    for stage in ('ingest', 'label'):
+        r = mocapforge(stage, 'bandai.toml', '--quiet', cwd=floor)
+        assert r.returncode == 0, 'Bandai %s failed: %s' % (stage, r.stderr)
+    return demo, bandai, floor
 
 
 def labels(work_clips, clip):
@@ -204,7 +211,7 @@ def page_data(path):
 class ViewerPages(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
-        cls.demo, cls.bandai = build_work_dirs()
+        cls.demo, cls.bandai, cls.floor = build_work_dirs()
 
     def write_view(self, cwd, config, clip, out, *extra):
         r = mocapforge('view', config, '--clip', clip, '-o', out, *extra, cwd=cwd)
@@ -267,6 +274,15 @@ class ViewerPages(unittest.TestCase):
         self.assertEqual(stored[-1], 2)  # jog
         self.assertNotIn('Root', ' '.join(data['joints']), 'joints above the hips are not drawn')
         self.check_clip(page, contacts, len(data['joints']), 40, 'bandai')
+
+    def test_clip_without_terrain_file_stands_on_the_floor_plane(self):
+        page = self.write_view(self.floor, 'bandai.toml', BANDAI_CLIP, 'floor.html')
+        data = page_data(page)
+        self.assertEqual(data['terrain']['mode'], 'floor')
+        self.assertIsNone(data['terrain']['map'])
+        contacts, _ = labels(os.path.join(self.floor, 'work/clips'), BANDAI_CLIP)
+        dom = self.check_frame(page, 60, contacts, len(data['joints']))
+        self.assertGreater(int(dom.status['data-cells']), 100, 'plane tiles drawn around the character')
 
     def test_report_links_pages_that_play(self):
         renders = os.path.join(self.demo, 'renders')
