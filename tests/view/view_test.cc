@@ -175,8 +175,10 @@ TEST(ViewPage, DataScriptIsNotEndedByTheSourcePath) {
                          "id=\"speed\"", "id=\"scrub\"", "id=\"counter\""}) {
     EXPECT_NE(page.find(id), std::string::npos) << id;
   }
-  EXPECT_EQ(page.find("http://"), std::string::npos);
-  EXPECT_EQ(page.find("https://"), std::string::npos);
+  // Self-contained: nothing fetched.
+  for (const char* fetch : {"http://", "https://", " src=", "<link", "<img", "<iframe", "import("}) {
+    EXPECT_EQ(page.find(fetch), std::string::npos) << fetch;
+  }
 }
 
 TEST(ViewData, CheckNamesWhatIsInconsistent) {
