@@ -15,7 +15,7 @@ PACKAGES=(
   libssl-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   clang
-  python3-h5py python3-numpy python3-torch
+  python3-h5py python3-numpy python3-torch chromium
   parallel
   # A throw-away single-node Slurm cluster for the job-array test (scripts/slurm_cluster.sh).
   slurmctld slurmd slurm-client munge

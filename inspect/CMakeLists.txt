@@ -1,5 +1,5 @@
 # inspect: read-only views of inputs, work directories and datasets (inspect, fk export,
-# render, verify, dataset statistics, the HTML report). Nothing here writes a work directory
+# render, verify, dataset statistics, the HTML report, the clip viewer, eval). Nothing here writes a work directory
 # or a dataset.
 add_library(mocapforge_inspect STATIC
   inspect.cc
@@ -12,6 +12,8 @@ add_library(mocapforge_inspect STATIC
   render_top_down.cc
   render_side_view.cc
   render_load.cc
+  view.cc
+  view_page_js.cc
 )
 target_link_libraries(mocapforge_inspect
   PUBLIC mocapforge_pipeline nlohmann_json::nlohmann_json
