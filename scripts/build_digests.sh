@@ -31,7 +31,7 @@ mkdir -p "$tmp/corpus"
 cat > "$tmp/corpus/corpus.toml" <<TOML
 [input]
 files = ["$corpus/cmu/*.bvh"]
-profile = "$repo/samples/profiles/cmu31.toml"
+profile = "$tmp/demo/profiles/cmu31.toml"
 mirror = true
 [terrain]
 mode = "flat"
