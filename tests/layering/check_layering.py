@@ -9,7 +9,8 @@ fails, naming the file, the line and the rule, on:
   - a quoted include that is not rooted at the repository root in a product folder, or names
     no file;
   - a third-party header outside its one home: Embree only in terrain/raycaster.cc, HDF5 and
-    toml++ only in formats/, OpenMP only in pipeline/ and inspect/;
+    toml++ only in formats/, OpenMP only in pipeline/, inspect/ and
+    terrain/terrain_fitter.cc (the fitter's loop over placements);
   - an include cycle between folders;
   - a target_link_libraries item not preceded by PUBLIC, PRIVATE or INTERFACE.
 
@@ -42,8 +43,9 @@ def third_party_home(header):
     if header.startswith("toml++/"):
         return ("toml++", "only formats/", lambda path: path.startswith("formats/"))
     if header == "omp.h":
-        return ("OpenMP", "only pipeline/ and inspect/",
-                lambda path: path.startswith(("pipeline/", "inspect/")))
+        return ("OpenMP", "only pipeline/, inspect/ and terrain/terrain_fitter.cc",
+                lambda path: path.startswith(("pipeline/", "inspect/"))
+                or path == "terrain/terrain_fitter.cc")
     return None
 
 
@@ -246,7 +248,7 @@ def self_test():
              "(rule: toml++ headers in only formats/)"),
             ("terrain/omp.cc", "#include <omp.h>\n",
              "terrain/omp.cc:1: #include <omp.h>: OpenMP header outside its home (rule: OpenMP "
-             "headers in only pipeline/ and inspect/)"),
+             "headers in only pipeline/, inspect/ and terrain/terrain_fitter.cc)"),
             ("pipeline/CMakeLists.txt",
              "target_link_libraries(mocapforge_pipeline PUBLIC a)\n"
              "target_link_libraries(mocapforge_pipeline\n  OpenMP::OpenMP_CXX)\n",
