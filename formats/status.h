@@ -18,7 +18,9 @@ enum class ErrorKind : unsigned char {
   kInternal,  // a bug (exit code 4)
 };
 
-class Status {
+// [[nodiscard]]: every function that returns a Status must have it looked at; dropping one is a
+// compile warning (an error with MOCAPFORGE_WERROR), and an intended drop says so with (void).
+class [[nodiscard]] Status {
  public:
   Status() = default;  // ok
   static Status Ok() { return Status(); }
