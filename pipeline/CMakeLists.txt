@@ -2,7 +2,7 @@
 add_library(mocapforge_pipeline STATIC
   raw_clip.cc
   inputs.cc
-  clip_store.cc
+  clip_files.cc
   report.cc
   ingest.cc
   label.cc

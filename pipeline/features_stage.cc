@@ -7,9 +7,8 @@
 #include <limits>
 #include <memory>
 
-#include "formats/h5_file.h"
 #include "formats/sha256.h"
-#include "pipeline/clip_store.h"
+#include "pipeline/clip_files.h"
 #include "pipeline/progress.h"
 #include "pipeline/report.h"
 #include "pipeline/terrain_stage.h"
@@ -36,70 +35,20 @@ std::string FeaturesHash(const CanonicalClip& clip, const std::string& labels_ha
   return formats::Sha256Hex(key);
 }
 
-std::string LabelsHashOf(const std::string& path) {
-  std::unique_ptr<formats::H5Reader> r;
-  std::string hash;
-  if (formats::H5Reader::Open(path, &r).ok()) (void)r->GetAttribute("/", "labels_hash", &hash);
-  return hash;
-}
-
-std::string TerrainHashOf(const std::string& path) {
-  std::unique_ptr<formats::H5Reader> r;
-  std::string hash;
-  if (formats::H5Reader::Open(path, &r).ok()) (void)r->GetAttribute("/", "terrain_hash", &hash);
-  return hash;
-}
-
 bool FreshSummary(const std::string& path, const std::string& hash, FeaturedClip* out) {
-  std::unique_ptr<formats::H5Reader> r;
-  if (!formats::H5Reader::Open(path, &r).ok()) return false;
-  std::string stored;
-  std::vector<std::uint64_t> xd, yd;
-  std::vector<std::int32_t> variants;
-  if (!r->GetAttribute("/", "features_hash", &stored).ok() || stored != hash ||
-      !r->Shape("/X", &xd).ok() || !r->Shape("/Y", &yd).ok() || xd.size() != 2 || yd.size() != 2 ||
-      !r->GetAttribute("/", "variants", &variants).ok() || variants.size() != 1 ||
-      !r->GetAttribute("/", "layout", &out->layout_json).ok()) {
-    return false;
-  }
-  out->rows = static_cast<int>(xd[0]);
-  out->x_dim = static_cast<int>(xd[1]);
-  out->y_dim = static_cast<int>(yd[1]);
-  out->variants = variants[0];
+  RowsSummary s;
+  if (!ReadRowsSummary(path, hash, &s)) return false;
+  out->rows = s.rows;
+  out->variants = s.variants;
+  out->x_dim = s.x_dim;
+  out->y_dim = s.y_dim;
+  out->layout_json = s.layout_json;
   out->ok = true;
   out->up_to_date = true;
   return true;
 }
 
-Status WriteRows(const std::string& path, const std::string& hash, const ClipRows& rows, int variants) {
-  std::unique_ptr<formats::H5Writer> w;
-  if (Status s = formats::H5Writer::Create(path, &w); !s.ok()) return s;
-  const std::uint64_t n = static_cast<std::uint64_t>(rows.count);
-  const std::uint64_t xd[] = {n, static_cast<std::uint64_t>(rows.x_dim)};
-  const std::uint64_t yd[] = {n, static_cast<std::uint64_t>(rows.y_dim)};
-  const std::uint64_t d1[] = {n};
-  const std::int32_t v[] = {variants};
-  if (Status s = w->WriteFloat32("/X", rows.x, xd); !s.ok()) return s;
-  if (Status s = w->WriteFloat32("/Y", rows.y, yd); !s.ok()) return s;
-  if (!rows.p.empty()) {
-    if (Status s = w->WriteFloat32("/P", rows.p, d1); !s.ok()) return s;
-  }
-  for (Status s : {w->WriteUInt32("/frame", rows.frame, d1), w->WriteUInt16("/terrain", rows.terrain, d1),
-                   w->WriteUInt8("/gait", rows.gait, d1),
-                   w->SetAttribute("/", "format", std::string("mocapforge-features")),
-                   w->SetAttribute("/", "features_hash", hash),
-                   w->SetAttribute("/", "variants", std::span<const std::int32_t>(v, 1)),
-                   w->SetAttribute("/", "layout", rows.layout_json)}) {
-    if (!s.ok()) return s;
-  }
-  return w->Commit();
-}
-
 }  // namespace
-
-std::string FeaturesPath(const std::string& work_dir, const std::string& id) {
-  return work_dir + "/clips/" + id + ".features.h5";
-}
 
 features::RowOptions RowOptionsFor(const formats::Config& config) {
   features::RowOptions o;
@@ -108,29 +57,6 @@ features::RowOptions RowOptionsFor(const formats::Config& config) {
   o.past_relative_to = config.features.past_relative_to;
   o.past_frames = config.features.past_frames;
   return o;
-}
-
-Status ReadClipRows(const std::string& path, ClipRows* rows) {
-  std::unique_ptr<formats::H5Reader> r;
-  if (Status s = formats::H5Reader::Open(path, &r); !s.ok()) return s;
-  std::vector<std::uint64_t> xd, yd, d;
-  if (Status s = r->ReadFloat32("/X", &rows->x, &xd); !s.ok()) return s;
-  if (Status s = r->ReadFloat32("/Y", &rows->y, &yd); !s.ok()) return s;
-  if (xd.size() != 2 || yd.size() != 2 || xd[0] != yd[0]) {
-    return Status::Error(ErrorKind::kBadInput, path + ": /X and /Y disagree");
-  }
-  rows->count = static_cast<int>(xd[0]);
-  rows->x_dim = static_cast<int>(xd[1]);
-  rows->y_dim = static_cast<int>(yd[1]);
-  rows->p.clear();
-  if (r->Exists("/P")) {
-    if (Status s = r->ReadFloat32("/P", &rows->p, &d); !s.ok()) return s;
-  }
-  for (Status s : {r->ReadUInt32("/frame", &rows->frame, &d), r->ReadUInt16("/terrain", &rows->terrain, &d),
-                   r->ReadUInt8("/gait", &rows->gait, &d), r->GetAttribute("/", "layout", &rows->layout_json)}) {
-    if (!s.ok()) return s;
-  }
-  return Status::Ok();
 }
 
 Status RunFeatures(const formats::Config& config, const RunOptions& options,
@@ -176,8 +102,8 @@ Status RunFeatures(const formats::Config& config, const RunOptions& options,
       if (read_status.ok()) read_status = ReadLabels(LabelsPath(config.output.work, c.id), &labels);
       if (read_status.ok()) read_status = ReadClipTerrain(terrain_path, &terrain);
       if (read_status.ok()) {
-        hash = FeaturesHash(clip, LabelsHashOf(LabelsPath(config.output.work, c.id)), row_options,
-                            TerrainHashOf(terrain_path));
+        hash = FeaturesHash(clip, ReadStageHash(LabelsPath(config.output.work, c.id), ClipFile::kLabels), row_options,
+                            ReadStageHash(terrain_path, ClipFile::kTerrain));
         fresh = !options.force && FreshSummary(path, hash, &out);
       }
     }
@@ -252,7 +178,7 @@ Status RunFeatures(const formats::Config& config, const RunOptions& options,
     }
     Status write_status;
 #pragma omp critical(hdf5)
-    write_status = WriteRows(path, hash, stored, terrain.variants);
+    write_status = WriteClipRows(path, hash, stored, terrain.variants);
     if (!write_status.ok()) {
       out.reason = write_status.message();
       continue;

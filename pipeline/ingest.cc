@@ -17,7 +17,7 @@
 #include "formats/bvh.h"
 #include "formats/file_io.h"
 #include "formats/sha256.h"
-#include "pipeline/clip_store.h"
+#include "pipeline/clip_files.h"
 #include "pipeline/inputs.h"
 #include "pipeline/progress.h"
 #include "pipeline/report.h"

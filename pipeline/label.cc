@@ -17,9 +17,8 @@
 #include "features/rows.h"
 #include "formats/annotations.h"
 #include "formats/file_io.h"
-#include "formats/h5_file.h"
 #include "formats/sha256.h"
-#include "pipeline/clip_store.h"
+#include "pipeline/clip_files.h"
 #include "pipeline/inputs.h"
 #include "pipeline/progress.h"
 #include "pipeline/report.h"
@@ -257,63 +256,25 @@ Computed Compute(const CanonicalClip& clip, const formats::LabelsConfig& labels,
   return out;
 }
 
-Status WriteLabels(const std::string& path, const std::string& hash, const ClipLabels& L,
-                   const LabelledClip& s) {
-  std::unique_ptr<formats::H5Writer> w;
-  if (Status st = formats::H5Writer::Create(path, &w); !st.ok()) return st;
-  const std::uint64_t frames = static_cast<std::uint64_t>(L.frames);
-  const std::uint64_t d4[] = {frames, 4};
-  const std::uint64_t d5[] = {frames, 5};
-  const std::uint64_t d1[] = {frames};
-  std::vector<double> duty(s.duty_factor.begin(), s.duty_factor.end());
-  std::vector<double> planted(s.planted_clearance_m.begin(), s.planted_clearance_m.end());
-  std::vector<double> share(s.gait_share.begin(), s.gait_share.end());
-  std::vector<std::int32_t> lifted(s.slow_but_lifted_frames.begin(), s.slow_but_lifted_frames.end());
-  const std::uint64_t n4[] = {4};
-  const std::uint64_t n5[] = {5};
-  for (Status st : {w->WriteFloat32("/contacts", L.contacts, d4), w->WriteFloat32("/gait", L.gait, d5),
-                    w->WriteFloat64("/phase", L.phase, d1), w->WriteFloat64("/dphase", L.dphase, d1),
-                    w->WriteFloat64("/diagnostics/duty_factor", duty, n4),
-                    w->WriteFloat64("/diagnostics/planted_clearance_m", planted, n4),
-                    w->WriteInt32("/diagnostics/slow_but_lifted_frames", lifted, n4),
-                    w->WriteFloat64("/diagnostics/gait_share", share, n5),
-                    w->SetAttribute("/", "format", std::string("mocapforge-labels")),
-                    w->SetAttribute("/", "labels_hash", hash),
-                    w->SetAttribute("/", "gait_source", s.gait_source),
-                    w->SetAttribute("/", "phase_source", s.phase_source),
-                    w->SetAttribute("/", "contact_order", std::string("left_heel,left_toe,right_heel,right_toe")),
-                    w->SetAttribute("/", "gait_order", std::string("stand,walk,jog,jump,crouch"))}) {
-    if (!st.ok()) return st;
-  }
-  return w->Commit();
+// The summary of an up-to-date labels file, or false when it is missing or stale.
+bool FreshSummary(const std::string& path, const std::string& hash, LabelledClip* out) {
+  LabelsSummary s;
+  if (!ReadLabelsSummary(path, hash, &s)) return false;
+  out->frames = s.frames;
+  out->duty_factor = s.duty_factor;
+  out->planted_clearance_m = s.planted_clearance_m;
+  out->slow_but_lifted_frames = s.slow_but_lifted_frames;
+  out->gait_share = s.gait_share;
+  out->gait_source = s.gait_source;
+  out->phase_source = s.phase_source;
+  out->ok = true;
+  out->up_to_date = true;
+  return true;
 }
 
-// The summary of an up-to-date labels file, or false when it is missing or stale.
-bool FreshSummary(const std::string& path, const std::string& hash, LabelledClip* s) {
-  std::unique_ptr<formats::H5Reader> r;
-  if (!formats::H5Reader::Open(path, &r).ok()) return false;
-  std::string stored;
-  if (!r->GetAttribute("/", "labels_hash", &stored).ok() || stored != hash) return false;
-  std::vector<double> duty, planted, share;
-  std::vector<std::int32_t> lifted;
-  std::vector<std::uint64_t> dims;
-  if (!r->ReadFloat64("/diagnostics/duty_factor", &duty, &dims).ok() || duty.size() != 4 ||
-      !r->ReadFloat64("/diagnostics/planted_clearance_m", &planted, &dims).ok() || planted.size() != 4 ||
-      !r->ReadFloat64("/diagnostics/gait_share", &share, &dims).ok() || share.size() != 5 ||
-      !r->ReadInt32("/diagnostics/slow_but_lifted_frames", &lifted, &dims).ok() || lifted.size() != 4 ||
-      !r->GetAttribute("/", "gait_source", &s->gait_source).ok() ||
-      !r->GetAttribute("/", "phase_source", &s->phase_source).ok() ||
-      !r->Shape("/contacts", &dims).ok() || dims.size() != 2) {
-    return false;
-  }
-  std::copy(duty.begin(), duty.end(), s->duty_factor.begin());
-  std::copy(planted.begin(), planted.end(), s->planted_clearance_m.begin());
-  std::copy(share.begin(), share.end(), s->gait_share.begin());
-  std::copy(lifted.begin(), lifted.end(), s->slow_but_lifted_frames.begin());
-  s->frames = static_cast<int>(dims[0]);
-  s->ok = true;
-  s->up_to_date = true;
-  return true;
+LabelsSummary SummaryOf(const LabelledClip& c) {
+  return {c.frames, c.duty_factor, c.planted_clearance_m, c.slow_but_lifted_frames, c.gait_share, c.gait_source,
+          c.phase_source};
 }
 
 }  // namespace
@@ -334,30 +295,6 @@ formats::LabelsConfig EffectiveLabels(const formats::LabelsConfig& labels,
     out.min_gap_s = *overrides.min_duration_s;
   }
   return out;
-}
-
-std::string LabelsPath(const std::string& work_dir, const std::string& id) {
-  return work_dir + "/clips/" + id + ".labels.h5";
-}
-
-Status ReadLabels(const std::string& path, ClipLabels* labels) {
-  std::unique_ptr<formats::H5Reader> r;
-  if (Status s = formats::H5Reader::Open(path, &r); !s.ok()) return s;
-  std::vector<std::uint64_t> dims;
-  if (Status s = r->ReadFloat32("/contacts", &labels->contacts, &dims); !s.ok()) return s;
-  if (dims.size() != 2 || dims[1] != 4) {
-    return Status::Error(ErrorKind::kBadInput, path + ": /contacts has the wrong shape");
-  }
-  labels->frames = static_cast<int>(dims[0]);
-  for (Status s : {r->ReadFloat32("/gait", &labels->gait, &dims), r->ReadFloat64("/phase", &labels->phase, &dims),
-                   r->ReadFloat64("/dphase", &labels->dphase, &dims)}) {
-    if (!s.ok()) return s;
-  }
-  const std::size_t f = static_cast<std::size_t>(labels->frames);
-  if (labels->gait.size() != f * 5 || labels->phase.size() != f || labels->dphase.size() != f) {
-    return Status::Error(ErrorKind::kBadInput, path + ": label datasets disagree on frames");
-  }
-  return Status::Ok();
 }
 
 Status RunLabel(const formats::Config& config, const RunOptions& options,
@@ -431,7 +368,7 @@ Status RunLabel(const formats::Config& config, const RunOptions& options,
     }
     Status write_status;
 #pragma omp critical(hdf5)
-    write_status = WriteLabels(path, hash, computed.labels, out);
+    write_status = WriteLabels(path, hash, computed.labels, SummaryOf(out));
     if (!write_status.ok()) {
       out.ok = false;
       out.reason = write_status.message();

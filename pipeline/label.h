@@ -13,6 +13,7 @@
 #include "features/gait.h"
 #include "formats/config.h"
 #include "formats/status.h"
+#include "pipeline/clip_files.h"
 #include "pipeline/ingest.h"
 
 namespace mocapforge::pipeline {
@@ -52,22 +53,10 @@ struct LabelResult {
   double seconds = 0.0;
 };
 
-std::string LabelsPath(const std::string& work_dir, const std::string& id);
-
 // Labels every ok clip of `ingested`.
 Status RunLabel(const formats::Config& config, const RunOptions& options,
                 const std::vector<IngestedClip>& ingested, const ContactOverrides& overrides,
                 LabelResult* result);
-
-// Labels of one clip as stored (for the feature stage, render and tests).
-struct ClipLabels {
-  int frames = 0;
-  std::vector<float> contacts;  // [frames * 4]
-  std::vector<float> gait;      // [frames * 5]
-  std::vector<double> phase;    // [frames], cycles [0, 1)
-  std::vector<double> dphase;   // [frames], cycles per frame
-};
-Status ReadLabels(const std::string& path, ClipLabels* labels);
 
 // `label --eval`: the automatic labels (contacts with the config's thresholds, AutoGait, phase
 // from the contacts) of every ok clip against the annotation files beside its BVH, whatever

@@ -19,7 +19,7 @@
 #include "formats/heightmap.h"
 #include "formats/obj_mesh.h"
 #include "formats/sha256.h"
-#include "pipeline/clip_store.h"
+#include "pipeline/clip_files.h"
 #include "pipeline/features_stage.h"
 #include "pipeline/inputs.h"
 #include "terrain/raycaster.h"
@@ -569,143 +569,29 @@ std::string TerrainHash(const Terrain& terrain, const CanonicalClip& clip, const
   return formats::Sha256Hex(key);
 }
 
-std::string LabelsHashOf(const std::string& path) {
-  std::unique_ptr<formats::H5Reader> r;
-  std::string hash;
-  if (formats::H5Reader::Open(path, &r).ok()) (void)r->GetAttribute("/", "labels_hash", &hash);
-  return hash;
-}
-
-Status WriteTerrain(const std::string& path, const std::string& hash, const ClipTerrain& t, const TerrainedClip& s) {
-  std::unique_ptr<formats::H5Writer> w;
-  if (Status st = formats::H5Writer::Create(path, &w); !st.ok()) return st;
-  const std::uint64_t S = t.segments.size(), V = static_cast<std::uint64_t>(t.variants),
-                      F = static_cast<std::uint64_t>(t.frames);
-  std::vector<std::int32_t> segs;
-  std::vector<double> windows, info;
-  for (std::size_t k = 0; k < t.segments.size(); ++k) {
-    const ClipTerrain::Segment& g = t.segments[k];
-    segs.insert(segs.end(), {g.row_begin, g.row_end, g.window_begin, g.window_end, g.variants, g.flat ? 1 : 0});
-    windows.insert(windows.end(), t.window_heights[k].begin(), t.window_heights[k].end());
-    for (std::uint64_t v = 0; v < V; ++v) {
-      if (v < t.variant_info[k].size()) {
-        const ClipTerrain::VariantInfo& i = t.variant_info[k][v];
-        info.insert(info.end(), {static_cast<double>(i.source), i.x, i.z, i.yaw, i.offset_y, i.score, i.contact_error_m, i.penetration_m});
-      } else {
-        info.insert(info.end(), 8, std::numeric_limits<double>::quiet_NaN());
-      }
-    }
-  }
-  const std::uint64_t sd[] = {S, 6}, wd[] = {windows.size()}, id[] = {S, V, 8}, rd[] = {V, F, 3}, fd[] = {V, F, 4},
-                      md[] = {V, static_cast<std::uint64_t>(t.map_depth), static_cast<std::uint64_t>(t.map_width)};
-  const std::int32_t variants[] = {t.variants};
-  for (Status st : {w->WriteInt32("/segments", segs, sd), w->WriteFloat64("/window_heights", windows, wd),
-                    w->WriteFloat64("/variants", info, id), w->WriteFloat64("/root_heights", t.root_heights, rd),
-                    w->WriteFloat64("/feet_heights", t.feet_heights, fd), w->WriteFloat32("/map", t.map_heights, md),
-                    w->SetAttribute("/map", "origin_x", t.map_origin_x), w->SetAttribute("/map", "origin_z", t.map_origin_z),
-                    w->SetAttribute("/map", "cell_m", t.map_cell_m),
-                    w->SetAttribute("/", "format", std::string("mocapforge-terrain")),
-                    w->SetAttribute("/", "terrain_hash", hash), w->SetAttribute("/", "mode", t.mode),
-                    w->SetAttribute("/", "variants", std::span<const std::int32_t>(variants, 1)),
-                    w->SetAttribute("/", "sources", t.source_names.empty() ? std::vector<std::string>{""} : t.source_names),
-                    w->SetAttribute("/", "contact_residual_before_max_m", s.contact_residual_before_max_m),
-                    w->SetAttribute("/", "contact_residual_max_m", s.contact_residual_max_m),
-                    w->SetAttribute("/", "penetration_max_m", s.penetration_max_m),
-                    w->SetAttribute("/", "ray_retries", static_cast<double>(s.ray_retries)),
-                    w->SetAttribute("/", "rays", static_cast<double>(s.rays)),
-                    w->SetAttribute("/", "flat_segments", static_cast<double>(s.flat_segments))}) {
-    if (!st.ok()) return st;
-  }
-  return w->Commit();
-}
-
 // The summary stored in an up-to-date file.
 bool FreshTerrain(const std::string& path, const std::string& hash, TerrainedClip* out) {
-  std::unique_ptr<formats::H5Reader> r;
-  if (!formats::H5Reader::Open(path, &r).ok()) return false;
-  std::string stored;
-  std::vector<std::int32_t> variants;
-  std::vector<std::uint64_t> dims;
-  double retries = 0, rays = 0, flat = 0;
-  if (!r->GetAttribute("/", "terrain_hash", &stored).ok() || stored != hash ||
-      !r->GetAttribute("/", "variants", &variants).ok() || variants.size() != 1 || !r->Shape("/segments", &dims).ok() ||
-      dims.size() != 2 || !r->GetAttribute("/", "contact_residual_before_max_m", &out->contact_residual_before_max_m).ok() ||
-      !r->GetAttribute("/", "contact_residual_max_m", &out->contact_residual_max_m).ok() ||
-      !r->GetAttribute("/", "penetration_max_m", &out->penetration_max_m).ok() ||
-      !r->GetAttribute("/", "ray_retries", &retries).ok() || !r->GetAttribute("/", "rays", &rays).ok() ||
-      !r->GetAttribute("/", "flat_segments", &flat).ok()) {
-    return false;
-  }
-  out->variants = variants[0];
-  out->segments = static_cast<int>(dims[0]);
-  out->ray_retries = static_cast<long long>(retries);
-  out->rays = static_cast<long long>(rays);
-  out->flat_segments = static_cast<int>(flat);
+  TerrainSummary s;
+  if (!ReadTerrainSummary(path, hash, &s)) return false;
+  out->variants = s.variants;
+  out->segments = s.segments;
+  out->flat_segments = s.flat_segments;
+  out->contact_residual_before_max_m = s.contact_residual_before_max_m;
+  out->contact_residual_max_m = s.contact_residual_max_m;
+  out->penetration_max_m = s.penetration_max_m;
+  out->ray_retries = s.ray_retries;
+  out->rays = s.rays;
   out->ok = true;
   out->up_to_date = true;
   return true;
 }
 
+TerrainSummary SummaryOf(const TerrainedClip& c) {
+  return {c.variants, c.segments, c.flat_segments, c.contact_residual_before_max_m, c.contact_residual_max_m,
+          c.penetration_max_m, c.ray_retries, c.rays};
+}
+
 }  // namespace
-
-std::string TerrainPath(const std::string& work_dir, const std::string& id) {
-  return work_dir + "/clips/" + id + ".terrain.h5";
-}
-
-Status ReadClipTerrain(const std::string& path, ClipTerrain* t) {
-  *t = ClipTerrain{};
-  std::unique_ptr<formats::H5Reader> r;
-  if (Status s = formats::H5Reader::Open(path, &r); !s.ok()) return s;
-  std::vector<std::int32_t> segs, variants;
-  std::vector<double> windows, info;
-  std::vector<std::uint64_t> sd, wd, id, rd, fd, md;
-  for (Status s : {r->ReadInt32("/segments", &segs, &sd), r->ReadFloat64("/window_heights", &windows, &wd),
-                   r->ReadFloat64("/variants", &info, &id), r->ReadFloat64("/root_heights", &t->root_heights, &rd),
-                   r->ReadFloat64("/feet_heights", &t->feet_heights, &fd), r->ReadFloat32("/map", &t->map_heights, &md),
-                   r->GetAttribute("/map", "origin_x", &t->map_origin_x), r->GetAttribute("/map", "origin_z", &t->map_origin_z),
-                   r->GetAttribute("/map", "cell_m", &t->map_cell_m), r->GetAttribute("/", "mode", &t->mode),
-                   r->GetAttribute("/", "variants", &variants), r->GetAttribute("/", "sources", &t->source_names)}) {
-    if (!s.ok()) return s;
-  }
-  const auto bad = [&](const std::string& what) { return Status::Error(ErrorKind::kBadInput, path + ": " + what); };
-  if (sd.size() != 2 || sd[1] != 6 || variants.size() != 1 || rd.size() != 3 || fd.size() != 3 || md.size() != 3 ||
-      id.size() != 3 || id[0] != sd[0] || id[2] != 8) {
-    return bad("unexpected dataset shapes");
-  }
-  t->variants = variants[0];
-  t->frames = static_cast<int>(rd[1]);
-  t->map_depth = static_cast<int>(md[1]);
-  t->map_width = static_cast<int>(md[2]);
-  if (rd[0] != static_cast<std::uint64_t>(t->variants) || id[1] != rd[0] || fd[0] != rd[0] || fd[1] != rd[1] ||
-      md[0] != rd[0]) {
-    return bad("datasets disagree on variants or frames");
-  }
-  std::size_t offset = 0;
-  for (std::size_t s = 0; s < sd[0]; ++s) {
-    ClipTerrain::Segment g;
-    const std::int32_t* v = segs.data() + s * 6;
-    g.row_begin = v[0], g.row_end = v[1], g.window_begin = v[2], g.window_end = v[3], g.variants = v[4], g.flat = v[5] != 0;
-    if (g.window_begin < 0 || g.window_end > t->frames || g.window_begin > g.window_end || g.variants < 1 ||
-        g.variants > t->variants || g.row_begin < g.window_begin || g.row_end > g.window_end) {
-      return bad("segment " + std::to_string(s) + " is out of range");
-    }
-    const std::size_t n = static_cast<std::size_t>(g.variants) * static_cast<std::size_t>(g.window_end - g.window_begin) * 3;
-    if (offset + n > windows.size()) return bad("/window_heights is too short");
-    t->window_heights.emplace_back(windows.begin() + static_cast<std::ptrdiff_t>(offset),
-                                   windows.begin() + static_cast<std::ptrdiff_t>(offset + n));
-    offset += n;
-    std::vector<ClipTerrain::VariantInfo> vi;
-    for (int k = 0; k < g.variants; ++k) {
-      const double* x = info.data() + (s * static_cast<std::size_t>(t->variants) + static_cast<std::size_t>(k)) * 8;
-      vi.push_back({static_cast<int>(x[0]), x[1], x[2], x[3], x[4], x[5], x[6], x[7]});
-    }
-    t->variant_info.push_back(std::move(vi));
-    t->segments.push_back(g);
-  }
-  if (offset != windows.size()) return bad("/window_heights has extra values");
-  if (t->source_names.size() == 1 && t->source_names[0].empty()) t->source_names.clear();
-  return Status::Ok();
-}
 
 Status RunTerrain(const formats::Config& config, const RunOptions& options,
                   const std::vector<LabelledClip>& labelled, TerrainResult* result) {
@@ -736,7 +622,7 @@ Status RunTerrain(const formats::Config& config, const RunOptions& options,
     }
     if (st.ok()) {
       const std::string path = TerrainPath(config.output.work, c->id);
-      const std::string hash = TerrainHash(terrain, clip, LabelsHashOf(LabelsPath(config.output.work, c->id)));
+      const std::string hash = TerrainHash(terrain, clip, ReadStageHash(LabelsPath(config.output.work, c->id), ClipFile::kLabels));
       if (!options.force && FreshTerrain(path, hash, &out)) {
         out.id = c->id;
         out.source = c->source;
@@ -750,7 +636,7 @@ Status RunTerrain(const formats::Config& config, const RunOptions& options,
         ClipTerrain t;
         ClipFitter fitter(config, terrain, {&clip, &labels, c});
         st = fitter.Run(threads, &t, &out);
-        if (st.ok()) st = WriteTerrain(path, hash, t, out);
+        if (st.ok()) st = WriteClipTerrain(path, hash, t, SummaryOf(out));
       }
     }
     if (!st.ok()) {

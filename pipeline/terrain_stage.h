@@ -23,6 +23,7 @@
 
 #include "formats/config.h"
 #include "formats/status.h"
+#include "pipeline/clip_files.h"
 #include "pipeline/ingest.h"
 #include "pipeline/label.h"
 
@@ -60,57 +61,7 @@ struct TerrainResult {
   double seconds = 0.0;
 };
 
-std::string TerrainPath(const std::string& work_dir, const std::string& id);
-
 Status RunTerrain(const formats::Config& config, const RunOptions& options,
                   const std::vector<LabelledClip>& labelled, TerrainResult* result);
-
-// WORK/clips/<id>.terrain.h5 as read back. Heights are world y in metres (canonical space).
-// Side samples are kSideOffsetM to the root's +x (the character's left) and -x, facing from
-// features/root_frame.h (the feature stage's root frames).
-struct ClipTerrain {
-  std::string mode;  // "flat" or "fit"
-  int frames = 0;
-  int variants = 0;  // the most any segment has (V)
-  struct Segment {
-    int row_begin = 0, row_end = 0;        // frames whose rows use this segment's terrain
-    int window_begin = 0, window_end = 0;  // frames whose heights are stored (and fitted)
-    int variants = 1;
-    bool flat = false;
-  };
-  std::vector<Segment> segments;  // row ranges in order, disjoint
-  // Per segment s, variant v < segments[s].variants, window frame f: centre, left, right
-  // under the root, [variants][window frames][3], in segment order.
-  std::vector<std::vector<double>> window_heights;
-  // Per-frame views for render and report: variant v of the segment whose rows hold frame f
-  // (its last variant when it has fewer than v + 1; frames outside every row range take the
-  // nearest segment). root [V][frames][3] (centre, left, right), feet [V][frames][4] (left
-  // heel, left toe, right heel, right toe: terrain under the joint's xz).
-  std::vector<double> root_heights;
-  std::vector<double> feet_heights;
-  // Top-down height map per variant for render: [V][map_depth][map_width], float, cell (ix,
-  // iz) at (map_origin_x + ix * map_cell_m, map_origin_z + iz * map_cell_m); each cell from
-  // the segment whose row frames' root path passes nearest to it.
-  int map_width = 0, map_depth = 0;
-  double map_origin_x = 0.0, map_origin_z = 0.0, map_cell_m = 0.1;
-  std::vector<float> map_heights;
-  // Per segment, variant: the placement (source index, x, z, yaw; source -1 for a plane),
-  // its score, max contact error after the correction, deepest penetration.
-  struct VariantInfo {
-    int source = -1;
-    double x = 0.0, z = 0.0, yaw = 0.0, offset_y = 0.0, score = 0.0;
-    double contact_error_m = 0.0, penetration_m = 0.0;
-  };
-  std::vector<std::vector<VariantInfo>> variant_info;
-  std::vector<std::string> source_names;
-
-  const double* WindowHeight(int segment, int variant, int frame) const {
-    const Segment& s = segments[static_cast<std::size_t>(segment)];
-    const std::size_t n = static_cast<std::size_t>(s.window_end - s.window_begin);
-    return window_heights[static_cast<std::size_t>(segment)].data() +
-           (static_cast<std::size_t>(variant) * n + static_cast<std::size_t>(frame - s.window_begin)) * 3;
-  }
-};
-Status ReadClipTerrain(const std::string& path, ClipTerrain* terrain);
 
 }  // namespace mocapforge::pipeline
