@@ -1,6 +1,8 @@
 # pipeline: stages over whole files and datasets; the only layer with parallel loops.
 add_library(mocapforge_pipeline STATIC
   raw_clip.cc
+  run_options.cc
+  clip_loop.cc
   inputs.cc
   clip_files.cc
   report.cc

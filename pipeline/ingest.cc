@@ -1,7 +1,5 @@
 #include "pipeline/ingest.h"
 
-#include <omp.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -18,9 +16,8 @@
 #include "formats/file_io.h"
 #include "formats/sha256.h"
 #include "pipeline/clip_files.h"
+#include "pipeline/clip_loop.h"
 #include "pipeline/inputs.h"
-#include "pipeline/progress.h"
-#include "pipeline/report.h"
 
 namespace mocapforge::pipeline {
 namespace fs = std::filesystem;
@@ -234,15 +231,6 @@ bool SummaryFromFile(const std::string& path, IngestedClip* out) {
 
 }  // namespace
 
-std::string PartitionName(const RunOptions& options) {
-  return "part-" + std::to_string(options.partition_index) + "-of-" + std::to_string(options.partition_count);
-}
-
-std::string WorkReportPath(const formats::Config& config, const RunOptions& options) {
-  if (!options.partitioned()) return config.output.work + "/report.json";
-  return config.output.work + "/report-" + PartitionName(options) + ".json";
-}
-
 int RequiredFrames(const formats::Config& config) {
   const double fps = config.input.fps;
   const int second = static_cast<int>(std::lround(fps));
@@ -254,11 +242,19 @@ int RequiredFrames(const formats::Config& config) {
   return back + 5 * step + 2;
 }
 
-Status RunIngest(const formats::Config& config, const RunOptions& options, IngestResult* result) {
-  const auto start = std::chrono::steady_clock::now();
-  *result = IngestResult{};
+namespace {
+
+// Everything the per-input work needs, set up once.
+struct IngestSetup {
+  std::vector<InputFile> inputs;
+  ProfileSource profile;
+  std::string settings_hash;
+};
+
+Status SetUp(const formats::Config& config, const RunOptions& options, IngestSetup* setup) {
   std::vector<std::string> unmatched;
-  std::vector<InputFile> inputs = ExpandInputs(config.input.files, config.config_dir, &unmatched);
+  std::vector<InputFile>& inputs = setup->inputs;
+  inputs = ExpandInputs(config.input.files, config.config_dir, &unmatched);
   if (options.partitioned()) {
     std::erase_if(inputs, [&](const InputFile& in) {
       return PartitionOf(in.id, options.partition_count) != options.partition_index;
@@ -270,8 +266,7 @@ Status RunIngest(const formats::Config& config, const RunOptions& options, Inges
   if (inputs.empty() && !options.partitioned()) {
     return Status::Error(ErrorKind::kConfig, "input.files: no input files match");
   }
-
-  ProfileSource profile;
+  ProfileSource& profile = setup->profile;
   if (config.input.profile != "auto") {
     profile.automatic = false;
     std::string text;
@@ -283,154 +278,110 @@ Status RunIngest(const formats::Config& config, const RunOptions& options, Inges
     }
     profile.text_sha256 = formats::Sha256Hex(text);
   }
-  const std::string settings_hash = SettingsHash(config, profile);
+  setup->settings_hash = SettingsHash(config, profile);
 
   std::error_code ec;
   fs::create_directories(config.output.work + "/clips", ec);
   if (ec) {
     return Status::Error(ErrorKind::kIo, config.output.work + ": cannot create the work directory: " + ec.message());
   }
-  if (Status s = formats::WriteFileAtomic(config.output.work + "/config.toml", formats::ToToml(config)); !s.ok()) {
-    return s;
+  return formats::WriteFileAtomic(config.output.work + "/config.toml", formats::ToToml(config));
+}
+
+// The summaries of an input's clip (and mirror) when their files are up to date for these
+// bytes and settings; empty when anything has to be redone. Under the HDF5 lock.
+std::vector<IngestedClip> FreshClips(const formats::Config& config, const InputFile& input, const std::string& sha256,
+                                     const std::string& settings_hash) {
+  std::vector<std::string> paths = {ClipPath(config.output.work, input.id)};
+  if (config.input.mirror) paths.push_back(ClipPath(config.output.work, MirrorId(input.id)));
+  std::vector<IngestedClip> out;
+  for (const std::string& path : paths) {
+    std::string old_sha, old_settings;
+    if (!ReadClipHashes(path, &old_sha, &old_settings) || old_sha != sha256 || old_settings != settings_hash) return {};
   }
+  for (const std::string& path : paths) {
+    IngestedClip c;
+    if (!SummaryFromFile(path, &c)) return {};
+    out.push_back(c);
+  }
+  // The clip records its source: a moved input is redone so later stages look for annotation
+  // files in the right place.
+  if (out[0].source != input.path) return {};
+  return out;
+}
 
-  // Per input: up to two outcomes (the clip and its mirror), filled in parallel.
-  const int n = static_cast<int>(inputs.size());
-  std::vector<std::vector<IngestedClip>> outcomes(static_cast<std::size_t>(n));
-  std::vector<int> written(static_cast<std::size_t>(n), 0);
-  if (options.threads > 0) omp_set_num_threads(options.threads);
+// One input: its clip and mirror up to date, or computed and written, or skipped.
+void IngestOne(const formats::Config& config, const RunOptions& options, const IngestSetup& setup,
+               const InputFile& input, std::string* bytes, std::vector<IngestedClip>* out) {
+  auto skip = [&](const std::string& reason) {
+    IngestedClip c;
+    c.id = input.id;
+    c.source = input.path;
+    c.reason = reason;
+    out->push_back(c);
+  };
+  if (!input.exists) return skip(input.path + ": no such file");
+  if (Status s = formats::ReadFileInto(input.path, bytes); !s.ok()) return skip(s.message());
+  const std::string sha256 = formats::Sha256Hex(*bytes);
+  const std::string path = ClipPath(config.output.work, input.id);
+  const std::string mirror_path = ClipPath(config.output.work, MirrorId(input.id));
+  if (!options.force) {
+    *out = Serialised([&] {
+      std::vector<IngestedClip> fresh = FreshClips(config, input, sha256, setup.settings_hash);
+      if (!fresh.empty() && !config.input.mirror) std::remove(mirror_path.c_str());  // mirroring was turned off
+      return fresh;
+    });
+    if (!out->empty()) return;
+  }
+  Work work = Canonicalize(config, setup.profile, input, *bytes, sha256, setup.settings_hash);
+  if (!work.clip) return skip(work.reason);
+  const Status write_status = Serialised([&] {
+    Status s = WriteClip(*work.clip, path);
+    if (s.ok() && work.mirror) s = WriteClip(*work.mirror, mirror_path);
+    if (s.ok() && !work.mirror) std::remove(mirror_path.c_str());
+    return s;
+  });
+  if (!write_status.ok()) return skip(write_status.message());
+  out->push_back(Summary(*work.clip, false));
+  if (work.mirror) out->push_back(Summary(*work.mirror, false));
+}
 
-  {  // the progress display ends with the loop, before the skip lines below
+nlohmann::json ReportFields(const IngestedClip& c) {
+  if (!c.ok) return nlohmann::json();
+  return {{"frames", c.frames},
+          {"fps", c.fps},
+          {"source_fps", c.source_fps},
+          {"source_frames", c.source_frames},
+          {"mirrored", c.mirrored},
+          {"metres_per_unit", c.metres_per_unit},
+          {"unit", c.unit},
+          {"scale_guessed", c.scale_guessed},
+          {"standing_height_m", c.standing_height_m},
+          {"up_to_date", c.up_to_date}};
+}
+
+}  // namespace
+
+Status RunIngest(const formats::Config& config, const RunOptions& options, IngestResult* result) {
+  const auto start = std::chrono::steady_clock::now();
+  *result = IngestResult{};
+  IngestSetup setup;
+  if (Status s = SetUp(config, options, &setup); !s.ok()) return s;
   // Progress in clips (an input gives its clip and, with input.mirror, its mirror image).
-  const int clips_per_input = config.input.mirror ? 2 : 1;
-  const ProgressScope progress(options.progress, "ingest", n * clips_per_input);
-#pragma omp parallel
-  {
-    std::string bytes;  // one read buffer per thread, reused across files
-#pragma omp for schedule(dynamic, 1)
-    for (int i = 0; i < n; ++i) {
-      const ProgressTick tick(progress, clips_per_input);
-      const InputFile& input = inputs[static_cast<std::size_t>(i)];
-      std::vector<IngestedClip>& out = outcomes[static_cast<std::size_t>(i)];
-      auto skip = [&](const std::string& reason) {
-        IngestedClip c;
-        c.id = input.id;
-        c.source = input.path;
-        c.reason = reason;
-        out.push_back(c);
-      };
-      if (!input.exists) {
-        skip(input.path + ": no such file");
-        continue;
-      }
-      if (Status s = formats::ReadFileInto(input.path, &bytes); !s.ok()) {
-        skip(s.message());
-        continue;
-      }
-      const std::string sha256 = formats::Sha256Hex(bytes);
-      const std::string path = ClipPath(config.output.work, input.id);
-      const std::string mirror_path = ClipPath(config.output.work, MirrorId(input.id));
-
-      bool fresh = false;
-      if (!options.force) {
-#pragma omp critical(hdf5)
-        {
-          std::string old_sha, old_settings;
-          fresh = ReadClipHashes(path, &old_sha, &old_settings) && old_sha == sha256 &&
-                  old_settings == settings_hash;
-          if (fresh && config.input.mirror) {
-            fresh = ReadClipHashes(mirror_path, &old_sha, &old_settings) && old_sha == sha256 &&
-                    old_settings == settings_hash;
-          }
-          if (fresh) {
-            IngestedClip c;
-            // The clip records its source: a moved input is redone so later stages look for
-            // annotation files in the right place.
-            fresh = SummaryFromFile(path, &c) && c.source == input.path;
-            if (fresh) out.push_back(c);
-            if (fresh && config.input.mirror) {
-              fresh = SummaryFromFile(mirror_path, &c);
-              if (fresh) out.push_back(c);
-            }
-            if (!fresh) out.clear();
-          }
-        }
-      }
-      if (fresh && !config.input.mirror) {
-#pragma omp critical(hdf5)
-        std::remove(mirror_path.c_str());  // mirroring was turned off
-      }
-      if (fresh) continue;
-
-      Work work = Canonicalize(config, profile, input, bytes, sha256, settings_hash);
-      if (!work.clip) {
-        skip(work.reason);
-        continue;
-      }
-      Status write_status;
-#pragma omp critical(hdf5)
-      {
-        write_status = WriteClip(*work.clip, path);
-        if (write_status.ok() && work.mirror) write_status = WriteClip(*work.mirror, mirror_path);
-        if (write_status.ok() && !work.mirror) std::remove(mirror_path.c_str());
-      }
-      if (!write_status.ok()) {
-        skip(write_status.message());
-        continue;
-      }
-      out.push_back(Summary(*work.clip, false));
-      if (work.mirror) out.push_back(Summary(*work.mirror, false));
-      written[static_cast<std::size_t>(i)] = work.mirror ? 2 : 1;
-    }
-  }
-  }
-
-  std::vector<ClipReport> report;
-  for (int i = 0; i < n; ++i) {
-    for (IngestedClip& c : outcomes[static_cast<std::size_t>(i)]) {
-      if (!c.ok) {
-        ++result->skipped;
-        if (!options.quiet) std::fprintf(stderr, "mocapforge: skipped %s: %s\n", c.id.c_str(), c.reason.c_str());
-      } else if (c.up_to_date) {
-        ++result->up_to_date;
-      }
-      ClipReport r;
-      r.id = c.id;
-      r.source = c.source;
-      r.ok = c.ok;
-      r.reason = c.reason;
-      if (c.ok) {
-        r.fields = {{"frames", c.frames},
-                    {"fps", c.fps},
-                    {"source_fps", c.source_fps},
-                    {"source_frames", c.source_frames},
-                    {"mirrored", c.mirrored},
-                    {"metres_per_unit", c.metres_per_unit},
-                    {"unit", c.unit},
-                    {"scale_guessed", c.scale_guessed},
-                    {"standing_height_m", c.standing_height_m},
-                    {"up_to_date", c.up_to_date}};
-      }
-      report.push_back(std::move(r));
-      result->clips.push_back(std::move(c));
-    }
-    result->written += written[static_cast<std::size_t>(i)];
-  }
-  result->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  const nlohmann::json summary = {{"clips", result->clips.size()},
-                                  {"written", result->written},
-                                  {"up_to_date", result->up_to_date},
-                                  {"skipped", result->skipped},
-                                  {"seconds", result->seconds}};
-  if (Status s = MergeReport(WorkReportPath(config, options), "ingest", summary, report, true); !s.ok()) {
-    return s;
-  }
-  if (options.strict && result->skipped > 0) {
-    for (const IngestedClip& c : result->clips) {
-      if (!c.ok) return Status::Error(ErrorKind::kBadInput, c.reason);
-    }
-  }
-  return Status::Ok();
+  const ClipLoopSpec spec{"ingest", config.input.mirror ? 2 : 1, true};
+  std::vector<std::string> buffers(static_cast<std::size_t>(LoopThreads(options)));  // one read buffer per thread
+  std::vector<IngestedClip> outcomes;
+  const Status s = ForEachClip<IngestedClip>(
+      options, spec, static_cast<int>(setup.inputs.size()),
+      [&](int i, int thread, std::vector<IngestedClip>* out) {
+        IngestOne(config, options, setup, setup.inputs[static_cast<std::size_t>(i)],
+                  &buffers[static_cast<std::size_t>(thread)], out);
+        return Status::Ok();
+      },
+      &outcomes);
+  if (!s.ok()) return s;
+  return FinishClipStage(options, {WorkReportPath(config, options), "ingest", true}, std::move(outcomes),
+                         ReportFields, nlohmann::json::object(), start, result);
 }
 
 }  // namespace mocapforge::pipeline

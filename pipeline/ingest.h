@@ -9,28 +9,9 @@
 
 #include "formats/config.h"
 #include "formats/status.h"
-#include "pipeline/progress.h"
+#include "pipeline/run_options.h"
 
 namespace mocapforge::pipeline {
-
-struct RunOptions {
-  int threads = 0;      // 0: OpenMP's default
-  bool force = false;   // redo every clip
-  bool strict = false;  // the first bad clip fails the run (exit code 3)
-  bool quiet = false;   // no progress lines on stderr
-  ProgressSink* progress = nullptr;  // progress display (pipeline/progress.h), or none
-  // --partition I/N: only the clips whose original's id hashes to I (0 <= I < N).
-  int partition_index = 0;
-  int partition_count = 1;
-  bool partitioned() const { return partition_count > 1; }
-};
-
-// WORK/report.json, or WORK/report-part-I-of-N.json for a partition (partitions share the
-// work directory, each clip's files are its own, and each keeps its own report).
-std::string WorkReportPath(const formats::Config& config, const RunOptions& options);
-
-// "part-I-of-N".
-std::string PartitionName(const RunOptions& options);
 
 struct IngestedClip {
   std::string id;

@@ -1,7 +1,6 @@
 #include "pipeline/label.h"
 
 #include <fnmatch.h>
-#include <omp.h>
 
 #include <algorithm>
 #include <chrono>
@@ -19,9 +18,8 @@
 #include "formats/file_io.h"
 #include "formats/sha256.h"
 #include "pipeline/clip_files.h"
+#include "pipeline/clip_loop.h"
 #include "pipeline/inputs.h"
-#include "pipeline/progress.h"
-#include "pipeline/report.h"
 
 namespace mocapforge::pipeline {
 namespace {
@@ -297,130 +295,113 @@ formats::LabelsConfig EffectiveLabels(const formats::LabelsConfig& labels,
   return out;
 }
 
+namespace {
+
+// One clip: its labels up to date, or computed and written, or skipped.
+LabelledClip LabelOne(const formats::Config& config, const RunOptions& options, const formats::LabelsConfig& labels,
+                      const IngestedClip& c) {
+  LabelledClip out;
+  out.id = c.id;
+  out.source = c.source;
+  const std::string clip_path = ClipPath(config.output.work, c.id);
+  const std::string path = LabelsPath(config.output.work, c.id);
+  ClipInputs in;
+  in.gait_file = ReadAnnotation(c.source, ".gait");
+  in.labels_csv = ReadAnnotation(c.source, ".labels.csv");
+  in.phase_file = ReadAnnotation(c.source, ".phase");
+  in.override_entry = MatchOverride(labels, c.source);
+
+  CanonicalClip clip;
+  bool fresh = false;
+  std::string hash;
+  ClipLabels old;
+  bool have_old = false;
+  const Status read_status = Serialised([&] {
+    // The hash needs the clip's attributes only; the motion is read when there is work.
+    Status s = ReadClipHeader(clip_path, &clip);
+    if (!s.ok()) return s;
+    hash = LabelsHash(clip, labels, in);
+    fresh = !options.force && FreshSummary(path, hash, &out);
+    if (fresh) return s;
+    have_old = ReadLabels(path, &old).ok();
+    return ReadClip(clip_path, &clip);
+  });
+  if (!read_status.ok()) {
+    out.reason = read_status.message();
+    return out;
+  }
+  if (fresh) return out;
+  Computed computed = Compute(clip, labels, in);
+  if (!computed.error.empty()) {
+    out.reason = computed.error;
+    return out;
+  }
+  out = computed.summary;
+  out.id = c.id;
+  out.source = c.source;
+  if (have_old && old.frames == computed.labels.frames) {
+    int changed = 0;
+    for (std::size_t k = 0; k < old.contacts.size(); ++k) changed += old.contacts[k] != computed.labels.contacts[k];
+    out.contact_frames_changed = changed;
+  }
+  const Status write_status = Serialised([&] { return WriteLabels(path, hash, computed.labels, SummaryOf(out)); });
+  if (!write_status.ok()) {
+    out.ok = false;
+    out.reason = write_status.message();
+  }
+  return out;
+}
+
+nlohmann::json ReportFields(const LabelledClip& c) {
+  if (!c.ok) return nlohmann::json::object();
+  return {{"frames", c.frames},
+          {"duty_factor", {{"left_heel", c.duty_factor[0]}, {"left_toe", c.duty_factor[1]},
+                           {"right_heel", c.duty_factor[2]}, {"right_toe", c.duty_factor[3]}}},
+          {"planted_clearance_m", c.planted_clearance_m},
+          {"velocity_only_extra_frames", c.slow_but_lifted_frames},
+          {"gait_share", {{"stand", c.gait_share[0]}, {"walk", c.gait_share[1]}, {"jog", c.gait_share[2]},
+                          {"jump", c.gait_share[3]}, {"crouch", c.gait_share[4]}}},
+          {"gait_source", c.gait_source},
+          {"phase_source", c.phase_source},
+          {"up_to_date", c.up_to_date}};
+}
+
+// The ok clips of `clips`, in order.
+template <class Clip>
+std::vector<const Clip*> OkClips(const std::vector<Clip>& clips) {
+  std::vector<const Clip*> ok;
+  for (const Clip& c : clips) {
+    if (c.ok) ok.push_back(&c);
+  }
+  return ok;
+}
+
+}  // namespace
+
 Status RunLabel(const formats::Config& config, const RunOptions& options,
                 const std::vector<IngestedClip>& ingested, const ContactOverrides& overrides,
                 LabelResult* result) {
   const auto start = std::chrono::steady_clock::now();
   *result = LabelResult{};
   const formats::LabelsConfig labels = EffectiveLabels(config.labels, overrides);
-  std::vector<const IngestedClip*> todo;
-  for (const IngestedClip& c : ingested) {
-    if (c.ok) todo.push_back(&c);
-  }
-  const int n = static_cast<int>(todo.size());
-  std::vector<LabelledClip> outcomes(static_cast<std::size_t>(n));
-  if (options.threads > 0) omp_set_num_threads(options.threads);
-
-  {  // the progress display ends with the loop, before the skip lines below
-  const ProgressScope progress(options.progress, "label", n);
-#pragma omp parallel for schedule(dynamic, 1)
-  for (int i = 0; i < n; ++i) {
-    const ProgressTick tick(progress);
-    const IngestedClip& c = *todo[static_cast<std::size_t>(i)];
-    LabelledClip& out = outcomes[static_cast<std::size_t>(i)];
-    out.id = c.id;
-    out.source = c.source;
-    const std::string clip_path = ClipPath(config.output.work, c.id);
-    const std::string path = LabelsPath(config.output.work, c.id);
-    ClipInputs in;
-    in.gait_file = ReadAnnotation(c.source, ".gait");
-    in.labels_csv = ReadAnnotation(c.source, ".labels.csv");
-    in.phase_file = ReadAnnotation(c.source, ".phase");
-    in.override_entry = MatchOverride(labels, c.source);
-
-    CanonicalClip clip;
-    Status read_status;
-    bool fresh = false;
-    std::string hash;
-    ClipLabels old;
-    bool have_old = false;
-#pragma omp critical(hdf5)
-    {
-      // The hash needs the clip's attributes only; the motion is read when there is work.
-      read_status = ReadClipHeader(clip_path, &clip);
-      if (read_status.ok()) {
-        hash = LabelsHash(clip, labels, in);
-        fresh = !options.force && FreshSummary(path, hash, &out);
-        if (!fresh) {
-          have_old = ReadLabels(path, &old).ok();
-          read_status = ReadClip(clip_path, &clip);
-        }
-      }
-    }
-    if (!read_status.ok()) {
-      out.reason = read_status.message();
-      continue;
-    }
-    if (fresh) continue;
-    Computed computed = Compute(clip, labels, in);
-    if (!computed.error.empty()) {
-      out.reason = computed.error;
-      continue;
-    }
-    const std::string id = out.id, source = out.source;
-    out = computed.summary;
-    out.id = id;
-    out.source = source;
-    if (have_old && old.frames == computed.labels.frames) {
-      int changed = 0;
-      for (std::size_t k = 0; k < old.contacts.size(); ++k) changed += old.contacts[k] != computed.labels.contacts[k];
-      out.contact_frames_changed = changed;
-    }
-    Status write_status;
-#pragma omp critical(hdf5)
-    write_status = WriteLabels(path, hash, computed.labels, SummaryOf(out));
-    if (!write_status.ok()) {
-      out.ok = false;
-      out.reason = write_status.message();
-    }
-  }
-  }
-
-  std::vector<ClipReport> report;
-  for (LabelledClip& c : outcomes) {
-    if (!c.ok) {
-      ++result->skipped;
-      if (!options.quiet) std::fprintf(stderr, "mocapforge: skipped %s: %s\n", c.id.c_str(), c.reason.c_str());
-    } else if (c.up_to_date) {
-      ++result->up_to_date;
-    } else {
-      ++result->written;
-    }
-    ClipReport r{c.id, c.source, c.ok, c.reason, nlohmann::json::object()};
-    if (c.ok) {
-      r.fields = {{"frames", c.frames},
-                  {"duty_factor", {{"left_heel", c.duty_factor[0]}, {"left_toe", c.duty_factor[1]},
-                                   {"right_heel", c.duty_factor[2]}, {"right_toe", c.duty_factor[3]}}},
-                  {"planted_clearance_m", c.planted_clearance_m},
-                  {"velocity_only_extra_frames", c.slow_but_lifted_frames},
-                  {"gait_share", {{"stand", c.gait_share[0]}, {"walk", c.gait_share[1]}, {"jog", c.gait_share[2]},
-                                  {"jump", c.gait_share[3]}, {"crouch", c.gait_share[4]}}},
-                  {"gait_source", c.gait_source},
-                  {"phase_source", c.phase_source},
-                  {"up_to_date", c.up_to_date}};
-    }
-    report.push_back(std::move(r));
-    result->clips.push_back(std::move(c));
-  }
-  result->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  const nlohmann::json summary = {{"clips", result->clips.size()}, {"written", result->written},
-                                  {"up_to_date", result->up_to_date}, {"skipped", result->skipped},
-                                  {"seconds", result->seconds},
-                                  {"contact_velocity_mps", labels.contact_velocity_mps},
-                                  {"contact_height_m", labels.contact_height_m},
-                                  {"contact_velocity_toe_mps", labels.toe_velocity_mps()},
-                                  {"contact_height_toe_m", labels.toe_height_m()},
-                                  {"min_contact_s", labels.min_contact_s},
-                                  {"min_gap_s", labels.min_gap_s}};
-  if (Status s = MergeReport(WorkReportPath(config, options), "labels", summary, report, false); !s.ok()) {
-    return s;
-  }
-  if (options.strict && result->skipped > 0) {
-    for (const LabelledClip& c : result->clips) {
-      if (!c.ok) return Status::Error(ErrorKind::kBadInput, c.reason);
-    }
-  }
-  return Status::Ok();
+  const std::vector<const IngestedClip*> todo = OkClips(ingested);
+  std::vector<LabelledClip> outcomes;
+  const Status s = ForEachClip<LabelledClip>(
+      options, {"label"}, static_cast<int>(todo.size()),
+      [&](int i, int, std::vector<LabelledClip>* out) {
+        out->push_back(LabelOne(config, options, labels, *todo[static_cast<std::size_t>(i)]));
+        return Status::Ok();
+      },
+      &outcomes);
+  if (!s.ok()) return s;
+  const nlohmann::json extra = {{"contact_velocity_mps", labels.contact_velocity_mps},
+                                {"contact_height_m", labels.contact_height_m},
+                                {"contact_velocity_toe_mps", labels.toe_velocity_mps()},
+                                {"contact_height_toe_m", labels.toe_height_m()},
+                                {"min_contact_s", labels.min_contact_s},
+                                {"min_gap_s", labels.min_gap_s}};
+  return FinishClipStage(options, {WorkReportPath(config, options), "labels", false}, std::move(outcomes),
+                         ReportFields, extra, start, result);
 }
 
 double MeanPhaseDifference(std::span<const double> a, std::span<const double> b) {
@@ -438,18 +419,12 @@ double MeanPhaseDifference(std::span<const double> a, std::span<const double> b)
 Status EvaluateLabels(const formats::Config& config, const RunOptions& options,
                       const std::vector<IngestedClip>& ingested, LabelEvaluation* result) {
   *result = LabelEvaluation{};
-  std::vector<const IngestedClip*> todo;
-  for (const IngestedClip& c : ingested) {
-    if (c.ok) todo.push_back(&c);
-  }
+  const std::vector<const IngestedClip*> todo = OkClips(ingested);
   const int n = static_cast<int>(todo.size());
   result->clips.resize(static_cast<std::size_t>(n));
   // Per clip, the compared rows, concatenated afterwards in clip order for the totals.
   std::vector<std::vector<float>> predicted(static_cast<std::size_t>(n)), reference(static_cast<std::size_t>(n));
-  if (options.threads > 0) omp_set_num_threads(options.threads);
-
-#pragma omp parallel for schedule(dynamic, 1)
-  for (int i = 0; i < n; ++i) {
+  RunClipLoop(options, {"label --eval"}, n, [&](int i, int) {
     const IngestedClip& c = *todo[static_cast<std::size_t>(i)];
     ClipEvaluation& e = result->clips[static_cast<std::size_t>(i)];
     e.id = c.id;
@@ -465,15 +440,13 @@ Status EvaluateLabels(const formats::Config& config, const RunOptions& options,
     e.phase_reference = phase_file.present;
     if (!e.annotated()) {
       e.ok = true;
-      continue;
+      return;
     }
     CanonicalClip clip;
-    Status read_status;
-#pragma omp critical(hdf5)
-    read_status = ReadClip(ClipPath(config.output.work, c.id), &clip);
+    const Status read_status = Serialised([&] { return ReadClip(ClipPath(config.output.work, c.id), &clip); });
     if (!read_status.ok()) {
       e.reason = read_status.message();
-      continue;
+      return;
     }
     const int frames = clip.frames();
     e.frames = frames;
@@ -484,14 +457,14 @@ Status EvaluateLabels(const formats::Config& config, const RunOptions& options,
     if (gait_file.present) {
       if (Status st = GaitFromFile(clip, gait_file, &ref); !st.ok()) {
         e.reason = st.message();
-        continue;
+        return;
       }
       pred = automatic.gait;
     } else if (labels_csv.present) {
       std::vector<formats::GaitInterval> intervals;
       if (Status st = IntervalsFromFile(clip, labels_csv, &intervals); !st.ok()) {
         e.reason = st.message();
-        continue;
+        return;
       }
       // Only the frames an interval covers (the rule of features::GaitFromIntervals).
       std::vector<float> labelled;
@@ -503,7 +476,7 @@ Status EvaluateLabels(const formats::Config& config, const RunOptions& options,
         for (const formats::GaitInterval& iv : intervals) {
           covered = covered || (t >= iv.start_s - kSlack && t < iv.end_s - kSlack);
         }
-        if (!covered) continue;
+        if (!covered) return;
         const std::size_t row = static_cast<std::size_t>(f) * 5;
         pred.insert(pred.end(), automatic.gait.begin() + static_cast<std::ptrdiff_t>(row),
                     automatic.gait.begin() + static_cast<std::ptrdiff_t>(row + 5));
@@ -520,14 +493,14 @@ Status EvaluateLabels(const formats::Config& config, const RunOptions& options,
         e.reason = st.message();
         pred.clear();
         ref.clear();
-        continue;
+        return;
       }
       features::PhaseFromContacts(automatic.contacts, frames, clip.fps, features::PhaseOptions{}, &phase, &dphase);
       e.phase_frames = frames;
       e.phase_mean_abs_diff_cycles = MeanPhaseDifference(phase, ref_phase);
     }
     e.ok = true;
-  }
+  });
 
   std::vector<float> all_pred, all_ref;
   double phase_sum = 0.0;

@@ -1,7 +1,5 @@
 #include "pipeline/terrain_stage.h"
 
-#include <omp.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -20,6 +18,7 @@
 #include "formats/obj_mesh.h"
 #include "formats/sha256.h"
 #include "pipeline/clip_files.h"
+#include "pipeline/clip_loop.h"
 #include "pipeline/features_stage.h"
 #include "pipeline/inputs.h"
 #include "terrain/raycaster.h"
@@ -593,6 +592,75 @@ TerrainSummary SummaryOf(const TerrainedClip& c) {
 
 }  // namespace
 
+namespace {
+
+// The sources are loaded, and their scenes and the patch database built, when the first clip
+// that is not up to date needs them: when every clip is up to date, never.
+struct LazyTerrain {
+  Terrain terrain;
+  std::vector<std::string> files;
+  bool prepared = false;
+  double setup_seconds = 0.0;
+};
+
+// One clip: its terrain up to date, or fitted and written, or skipped. A non-ok Status fails
+// the run (the sources cannot be loaded, or an internal error).
+Status TerrainOne(const formats::Config& config, const RunOptions& options, int threads, const LabelledClip& c,
+                  LazyTerrain* lazy, TerrainedClip* out) {
+  out->id = c.id;
+  out->source = c.source;
+  const auto clip_start = Clock::now();
+  CanonicalClip clip;
+  ClipLabels labels;
+  const std::string& work = config.output.work;
+  Status st = ReadClip(ClipPath(work, c.id), &clip);
+  if (st.ok()) st = ReadLabels(LabelsPath(work, c.id), &labels);
+  if (st.ok() && labels.frames != clip.frames()) {
+    st = Status::Error(ErrorKind::kBadInput, c.id + ": labels and clip disagree on frames (rerun with --force)");
+  }
+  if (st.ok()) {
+    const std::string path = TerrainPath(work, c.id);
+    const std::string hash = TerrainHash(lazy->terrain, clip, ReadStageHash(LabelsPath(work, c.id), ClipFile::kLabels));
+    if (!options.force && FreshTerrain(path, hash, out)) {
+      out->id = c.id;
+      out->source = c.source;
+    } else {
+      if (!lazy->prepared) {
+        const auto setup = Clock::now();
+        if (Status s = LoadTerrain(config, lazy->files, &lazy->terrain); !s.ok()) return s;
+        lazy->setup_seconds = Seconds(setup);
+        lazy->prepared = true;
+      }
+      ClipTerrain t;
+      ClipFitter fitter(config, lazy->terrain, {&clip, &labels, &c});
+      st = fitter.Run(threads, &t, out);
+      if (st.ok()) st = WriteClipTerrain(path, hash, t, SummaryOf(*out));
+    }
+  }
+  if (!st.ok()) {
+    if (st.kind() == ErrorKind::kInternal) return st;
+    out->ok = false;
+    out->reason = st.message();
+  }
+  out->seconds = Seconds(clip_start);
+  return Status::Ok();
+}
+
+nlohmann::json ReportFields(const TerrainedClip& c) {
+  if (!c.ok) return nlohmann::json::object();
+  return {{"variants", c.variants},
+          {"segments", c.segments},
+          {"flat_segments", c.flat_segments},
+          {"contact_residual_before_max_m", c.contact_residual_before_max_m},
+          {"contact_residual_max_m", c.contact_residual_max_m},
+          {"penetration_max_m", c.penetration_max_m},
+          {"ray_retries", c.ray_retries},
+          {"rays", c.rays},
+          {"up_to_date", c.up_to_date}};
+}
+
+}  // namespace
+
 Status RunTerrain(const formats::Config& config, const RunOptions& options,
                   const std::vector<LabelledClip>& labelled, TerrainResult* result) {
   const auto start = Clock::now();
@@ -602,92 +670,29 @@ Status RunTerrain(const formats::Config& config, const RunOptions& options,
     if (c.ok) todo.push_back(&c);
   }
   // The key first: when every clip is up to date, the sources are never loaded.
-  const int threads = options.threads > 0 ? options.threads : omp_get_max_threads();
-  Terrain terrain(threads);
-  std::vector<std::string> files;
-  if (Status s = TerrainKey(config, &terrain, &files); !s.ok()) return s;
-  ProgressScope progress(options.progress, "terrain", static_cast<int>(todo.size()));
-  bool prepared = false;
-  for (const LabelledClip* c : todo) {
-    TerrainedClip out;
-    out.id = c->id;
-    out.source = c->source;
-    const auto clip_start = Clock::now();
-    CanonicalClip clip;
-    ClipLabels labels;
-    Status st = ReadClip(ClipPath(config.output.work, c->id), &clip);
-    if (st.ok()) st = ReadLabels(LabelsPath(config.output.work, c->id), &labels);
-    if (st.ok() && labels.frames != clip.frames()) {
-      st = Status::Error(ErrorKind::kBadInput, c->id + ": labels and clip disagree on frames (rerun with --force)");
-    }
-    if (st.ok()) {
-      const std::string path = TerrainPath(config.output.work, c->id);
-      const std::string hash = TerrainHash(terrain, clip, ReadStageHash(LabelsPath(config.output.work, c->id), ClipFile::kLabels));
-      if (!options.force && FreshTerrain(path, hash, &out)) {
-        out.id = c->id;
-        out.source = c->source;
-      } else {
-        if (!prepared) {
-          const auto setup = Clock::now();
-          if (Status s = LoadTerrain(config, files, &terrain); !s.ok()) return s;
-          result->setup_seconds = Seconds(setup);
-          prepared = true;
-        }
-        ClipTerrain t;
-        ClipFitter fitter(config, terrain, {&clip, &labels, c});
-        st = fitter.Run(threads, &t, &out);
-        if (st.ok()) st = WriteClipTerrain(path, hash, t, SummaryOf(out));
-      }
-    }
-    if (!st.ok()) {
-      if (st.kind() == ErrorKind::kInternal) return st;
-      out.ok = false;
-      out.reason = st.message();
-    }
-    out.seconds = Seconds(clip_start);
-    result->clips.push_back(std::move(out));
-    progress.Advance(1);
-  }
-  result->sources = terrain.raycaster.source_count();
-  result->placements = static_cast<int>(terrain.placements.size());
-
-  std::vector<ClipReport> report;
-  for (const TerrainedClip& c : result->clips) {
-    if (!c.ok) {
-      ++result->skipped;
-      if (!options.quiet) std::fprintf(stderr, "mocapforge: skipped %s: %s\n", c.id.c_str(), c.reason.c_str());
-    } else if (c.up_to_date) {
-      ++result->up_to_date;
-    } else {
-      ++result->written;
-    }
-    ClipReport r{c.id, c.source, c.ok, c.reason, nlohmann::json::object()};
-    if (c.ok) {
-      r.fields = {{"variants", c.variants},
-                  {"segments", c.segments},
-                  {"flat_segments", c.flat_segments},
-                  {"contact_residual_before_max_m", c.contact_residual_before_max_m},
-                  {"contact_residual_max_m", c.contact_residual_max_m},
-                  {"penetration_max_m", c.penetration_max_m},
-                  {"ray_retries", c.ray_retries},
-                  {"rays", c.rays},
-                  {"up_to_date", c.up_to_date}};
-    }
-    report.push_back(std::move(r));
-  }
-  result->seconds = Seconds(start);
-  const nlohmann::json summary = {{"clips", result->clips.size()}, {"written", result->written},
-                                  {"up_to_date", result->up_to_date}, {"skipped", result->skipped},
-                                  {"mode", std::string(formats::ToString(config.terrain.mode))},
-                                  {"sources", result->sources}, {"placements", result->placements},
-                                  {"setup_seconds", result->setup_seconds}, {"seconds", result->seconds}};
-  if (Status s = MergeReport(WorkReportPath(config, options), "terrain", summary, report, false); !s.ok()) return s;
-  if (options.strict && result->skipped > 0) {
-    for (const TerrainedClip& c : result->clips) {
-      if (!c.ok) return Status::Error(ErrorKind::kBadInput, c.reason);
-    }
-  }
-  return Status::Ok();
+  const int threads = LoopThreads(options);
+  LazyTerrain lazy{Terrain(threads), {}, false, 0.0};
+  if (Status s = TerrainKey(config, &lazy.terrain, &lazy.files); !s.ok()) return s;
+  // Clips one after another: each segment fit uses every thread. HDF5 is only touched between
+  // fits, from this thread, so the reads and writes need no lock.
+  std::vector<TerrainedClip> outcomes;
+  const Status s = ForEachClip<TerrainedClip>(
+      options, {"terrain", 1, false}, static_cast<int>(todo.size()),
+      [&](int i, int, std::vector<TerrainedClip>* out) {
+        out->emplace_back();
+        return TerrainOne(config, options, threads, *todo[static_cast<std::size_t>(i)], &lazy, &out->back());
+      },
+      &outcomes);
+  if (!s.ok()) return s;
+  result->setup_seconds = lazy.setup_seconds;
+  result->sources = lazy.terrain.raycaster.source_count();
+  result->placements = static_cast<int>(lazy.terrain.placements.size());
+  const nlohmann::json extra = {{"mode", std::string(formats::ToString(config.terrain.mode))},
+                                {"sources", result->sources},
+                                {"placements", result->placements},
+                                {"setup_seconds", result->setup_seconds}};
+  return FinishClipStage(options, {WorkReportPath(config, options), "terrain", false}, std::move(outcomes),
+                         ReportFields, extra, start, result);
 }
 
 }  // namespace mocapforge::pipeline
