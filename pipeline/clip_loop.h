@@ -24,6 +24,16 @@
 
 namespace mocapforge::pipeline {
 
+// What every stage records per clip; each stage's outcome (IngestedClip, LabelledClip, ...)
+// adds its figures.
+struct ClipOutcome {
+  std::string id;
+  std::string source;
+  bool ok = false;
+  bool up_to_date = false;  // nothing was redone for it
+  std::string reason;       // one line, when !ok
+};
+
 struct ClipLoopSpec {
   std::string_view stage;   // the progress display's name: "ingest", "label", ...
   int units_per_item = 1;   // progress units (clips) per item: 2 for an input and its mirror
@@ -89,8 +99,7 @@ struct StageReport {
   bool replace_clip_list = false;  // the stage that defines the clip list (ingest)
 };
 
-// The summary every clip stage shares. Outcome has id, source, ok, up_to_date, reason; Result
-// has clips, written, up_to_date, skipped, seconds. fields(outcome) gives a clip's figures for
+// The summary every clip stage shares. Outcome derives from ClipOutcome; Result has clips, written, up_to_date, skipped, seconds. fields(outcome) gives a clip's figures for
 // the report; `extra` adds to the stage summary ({clips, written, up_to_date, skipped,
 // seconds}). Prints a skip line per skipped clip (unless quiet), merges the report, and with
 // options.strict fails with the first skipped clip's reason.

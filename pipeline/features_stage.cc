@@ -35,13 +35,7 @@ std::string FeaturesHash(const CanonicalClip& clip, const std::string& labels_ha
 }
 
 bool FreshSummary(const std::string& path, const std::string& hash, FeaturedClip* out) {
-  RowsSummary s;
-  if (!ReadRowsSummary(path, hash, &s)) return false;
-  out->rows = s.rows;
-  out->variants = s.variants;
-  out->x_dim = s.x_dim;
-  out->y_dim = s.y_dim;
-  out->layout_json = s.layout_json;
+  if (!ReadRowsSummary(path, hash, out)) return false;
   out->ok = true;
   out->up_to_date = true;
   return true;

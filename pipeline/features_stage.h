@@ -11,23 +11,13 @@
 #include "formats/config.h"
 #include "formats/status.h"
 #include "pipeline/clip_files.h"
+#include "pipeline/clip_loop.h"
 #include "pipeline/ingest.h"
 #include "pipeline/label.h"
 
 namespace mocapforge::pipeline {
 
-struct FeaturedClip {
-  std::string id;
-  std::string source;
-  bool ok = false;
-  bool up_to_date = false;
-  std::string reason;
-  int rows = 0;            // over all variants
-  int variants = 0;
-  int x_dim = 0;
-  int y_dim = 0;
-  std::string layout_json;
-};
+struct FeaturedClip : ClipOutcome, RowsSummary {};
 
 struct FeatureResult {
   std::vector<FeaturedClip> clips;

@@ -9,16 +9,12 @@
 
 #include "formats/config.h"
 #include "formats/status.h"
+#include "pipeline/clip_loop.h"
 #include "pipeline/run_options.h"
 
 namespace mocapforge::pipeline {
 
-struct IngestedClip {
-  std::string id;
-  std::string source;
-  bool ok = false;
-  bool up_to_date = false;   // nothing was redone for it
-  std::string reason;        // one line, when !ok
+struct IngestedClip : ClipOutcome {
   bool mirrored = false;
   int frames = 0;
   double fps = 0.0;

@@ -185,14 +185,14 @@ Status PhaseFromFile(const CanonicalClip& clip, const Annotation& file, std::vec
 
 struct Computed {
   ClipLabels labels;
-  LabelledClip summary;
+  LabelsSummary summary;
   std::string error;
 };
 
 // Everything but I/O: contacts, gait, phase of one clip.
 Computed Compute(const CanonicalClip& clip, const formats::LabelsConfig& labels, const ClipInputs& in) {
   Computed out;
-  LabelledClip& s = out.summary;
+  LabelsSummary& s = out.summary;
   ClipLabels& L = out.labels;
   const int frames = clip.frames();
   L.frames = frames;
@@ -250,29 +250,15 @@ Computed Compute(const CanonicalClip& clip, const formats::LabelsConfig& labels,
     s.phase_source = "contacts";
   }
   s.frames = frames;
-  s.ok = true;
   return out;
 }
 
 // The summary of an up-to-date labels file, or false when it is missing or stale.
 bool FreshSummary(const std::string& path, const std::string& hash, LabelledClip* out) {
-  LabelsSummary s;
-  if (!ReadLabelsSummary(path, hash, &s)) return false;
-  out->frames = s.frames;
-  out->duty_factor = s.duty_factor;
-  out->planted_clearance_m = s.planted_clearance_m;
-  out->slow_but_lifted_frames = s.slow_but_lifted_frames;
-  out->gait_share = s.gait_share;
-  out->gait_source = s.gait_source;
-  out->phase_source = s.phase_source;
+  if (!ReadLabelsSummary(path, hash, out)) return false;
   out->ok = true;
   out->up_to_date = true;
   return true;
-}
-
-LabelsSummary SummaryOf(const LabelledClip& c) {
-  return {c.frames, c.duty_factor, c.planted_clearance_m, c.slow_but_lifted_frames, c.gait_share, c.gait_source,
-          c.phase_source};
 }
 
 }  // namespace
@@ -336,15 +322,14 @@ LabelledClip LabelOne(const formats::Config& config, const RunOptions& options, 
     out.reason = computed.error;
     return out;
   }
-  out = computed.summary;
-  out.id = c.id;
-  out.source = c.source;
+  static_cast<LabelsSummary&>(out) = computed.summary;
+  out.ok = true;
   if (have_old && old.frames == computed.labels.frames) {
     int changed = 0;
     for (std::size_t k = 0; k < old.contacts.size(); ++k) changed += old.contacts[k] != computed.labels.contacts[k];
     out.contact_frames_changed = changed;
   }
-  const Status write_status = Serialised([&] { return WriteLabels(path, hash, computed.labels, SummaryOf(out)); });
+  const Status write_status = Serialised([&] { return WriteLabels(path, hash, computed.labels, out); });
   if (!write_status.ok()) {
     out.ok = false;
     out.reason = write_status.message();

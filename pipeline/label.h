@@ -14,6 +14,7 @@
 #include "formats/config.h"
 #include "formats/status.h"
 #include "pipeline/clip_files.h"
+#include "pipeline/clip_loop.h"
 #include "pipeline/ingest.h"
 
 namespace mocapforge::pipeline {
@@ -29,19 +30,9 @@ struct ContactOverrides {
 formats::LabelsConfig EffectiveLabels(const formats::LabelsConfig& labels,
                                       const ContactOverrides& overrides);
 
-struct LabelledClip {
-  std::string id;
-  std::string source;
-  bool ok = false;
-  bool up_to_date = false;
-  std::string reason;
-  int frames = 0;
-  std::array<double, 4> duty_factor{};        // left heel, left toe, right heel, right toe
-  std::array<double, 4> planted_clearance_m{};
-  std::array<int, 4> slow_but_lifted_frames{};
-  std::array<double, 5> gait_share{};         // share of frames per dominant class
-  std::string gait_source;                    // "gait-file", "labels-csv", "override", "config", "auto"
-  std::string phase_source;                   // "phase-file", "contacts"
+// A clip's outcome and, when ok, its figures (gait_source: "gait-file", "labels-csv",
+// "override", "config", "auto"; phase_source: "phase-file", "contacts").
+struct LabelledClip : ClipOutcome, LabelsSummary {
   int contact_frames_changed = -1;            // vs. the labels replaced; -1 when there were none
 };
 

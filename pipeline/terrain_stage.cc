@@ -570,24 +570,10 @@ std::string TerrainHash(const Terrain& terrain, const CanonicalClip& clip, const
 
 // The summary stored in an up-to-date file.
 bool FreshTerrain(const std::string& path, const std::string& hash, TerrainedClip* out) {
-  TerrainSummary s;
-  if (!ReadTerrainSummary(path, hash, &s)) return false;
-  out->variants = s.variants;
-  out->segments = s.segments;
-  out->flat_segments = s.flat_segments;
-  out->contact_residual_before_max_m = s.contact_residual_before_max_m;
-  out->contact_residual_max_m = s.contact_residual_max_m;
-  out->penetration_max_m = s.penetration_max_m;
-  out->ray_retries = s.ray_retries;
-  out->rays = s.rays;
+  if (!ReadTerrainSummary(path, hash, out)) return false;
   out->ok = true;
   out->up_to_date = true;
   return true;
-}
-
-TerrainSummary SummaryOf(const TerrainedClip& c) {
-  return {c.variants, c.segments, c.flat_segments, c.contact_residual_before_max_m, c.contact_residual_max_m,
-          c.penetration_max_m, c.ray_retries, c.rays};
 }
 
 }  // namespace
@@ -634,7 +620,7 @@ Status TerrainOne(const formats::Config& config, const RunOptions& options, int 
       ClipTerrain t;
       ClipFitter fitter(config, lazy->terrain, {&clip, &labels, &c});
       st = fitter.Run(threads, &t, out);
-      if (st.ok()) st = WriteClipTerrain(path, hash, t, SummaryOf(*out));
+      if (st.ok()) st = WriteClipTerrain(path, hash, t, *out);
     }
   }
   if (!st.ok()) {

@@ -24,6 +24,7 @@
 #include "formats/config.h"
 #include "formats/status.h"
 #include "pipeline/clip_files.h"
+#include "pipeline/clip_loop.h"
 #include "pipeline/ingest.h"
 #include "pipeline/label.h"
 
@@ -33,20 +34,7 @@ inline constexpr double kMinSegmentSeconds = 1.0;
 inline constexpr double kMaxSegmentSeconds = 3.0;
 inline constexpr double kSideOffsetM = 0.25;  // left/right height samples from the root
 
-struct TerrainedClip {
-  std::string id;
-  std::string source;
-  bool ok = false;
-  bool up_to_date = false;
-  std::string reason;
-  int variants = 0;   // the most any segment has
-  int segments = 0;
-  int flat_segments = 0;
-  double contact_residual_before_max_m = 0.0;  // after the mean-height offset, before the RBF
-  double contact_residual_max_m = 0.0;         // after the correction
-  double penetration_max_m = 0.0;              // deepest free foot below the terrain
-  long long ray_retries = 0;
-  long long rays = 0;
+struct TerrainedClip : ClipOutcome, TerrainSummary {
   double seconds = 0.0;
 };
 
