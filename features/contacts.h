@@ -17,28 +17,30 @@
 
 #include <Eigen/Core>
 
+#include "formats/config.h"
+
 namespace mocapforge::features {
 
 inline constexpr int kContactJoints = 4;  // left heel, left toe, right heel, right toe
 
 struct ContactThresholds {
-  double velocity_mps = 0.8;  // in contact below this speed
-  double height_m = 0.05;     // ... and below this lift above the planted clearance
+  double velocity_mps = formats::LabelsConfig{}.contact_velocity_mps;  // in contact below this speed
+  double height_m = formats::LabelsConfig{}.contact_height_m;  // ... and below this lift above the planted clearance
 };
 
 // Defaults measured on ../shared/corpus (docs/labels.md, scripts/measure_contacts.py): the
 // heel joint sits at the ankle and swings about the heel while the heel is down (95th
 // percentile of stance speeds 0.61-0.72 m/s walking, 0.79-0.96 m/s running; a running stance's
 // slowest heel frame up to 0.37 m/s); the toe joint rolls about the toe tip at push-off
-// (0.60-0.68 m/s walking). The height test keeps a slow foot in the air out. Keep them equal
-// to formats::LabelsConfig's (tests/features/contacts_test.cc checks).
+// (0.60-0.68 m/s walking). The height test keeps a slow foot in the air out. The values are
+// defined once, in formats::LabelsConfig (the config's [labels]); these take theirs from it.
 struct ContactOptions {
-  ContactThresholds heel{0.8, 0.05};
-  ContactThresholds toe{0.6, 0.05};
+  ContactThresholds heel{formats::LabelsConfig{}.contact_velocity_mps, formats::LabelsConfig{}.contact_height_m};
+  ContactThresholds toe{formats::LabelsConfig{}.toe_velocity_mps(), formats::LabelsConfig{}.toe_height_m()};
   // A contact continues while speed and lift stay below threshold * hysteresis (>= 1).
-  double hysteresis = 1.25;
-  double min_contact_s = 0.05;  // shorter contacts are dropped
-  double min_gap_s = 0.05;      // shorter gaps between contacts are filled
+  double hysteresis = formats::LabelsConfig{}.hysteresis;
+  double min_contact_s = formats::LabelsConfig{}.min_contact_s;  // shorter contacts are dropped
+  double min_gap_s = formats::LabelsConfig{}.min_gap_s;          // shorter gaps between contacts are filled
   // The planted clearance is this percentile of a joint's clearance over its slow frames.
   double planted_percentile = 0.05;
 };

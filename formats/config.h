@@ -57,7 +57,7 @@ struct GaitOverride {
 
 // [labels]
 struct LabelsConfig {
-  // Defaults measured on ../shared/corpus: docs/labels.md (features::ContactOptions agrees).
+  // Defaults measured on ../shared/corpus: docs/labels.md (features::ContactOptions takes them).
   double contact_velocity_mps = 0.8;  // heel in contact below this speed, m/s, > 0
   double contact_height_m = 0.05;     // ... and below this height above the ground, m, > 0
   // Toe thresholds; nullopt = the heel value (`contacts --velocity/--height` clear them). The toe

@@ -3,6 +3,7 @@ add_library(mocapforge_pipeline STATIC
   raw_clip.cc
   run_options.cc
   clip_loop.cc
+  stage_options.cc
   inputs.cc
   clip_files.cc
   report.cc

@@ -7,32 +7,12 @@
 #include <limits>
 #include <memory>
 
-#include "formats/sha256.h"
 #include "pipeline/clip_files.h"
 #include "pipeline/clip_loop.h"
-#include "pipeline/terrain_stage.h"
+#include "pipeline/stage_options.h"
 
 namespace mocapforge::pipeline {
 namespace {
-
-// Bumped whenever rows computed from the same inputs change.
-constexpr const char* kFeatureAlgorithm = "features-3";
-
-std::string FeaturesHash(const CanonicalClip& clip, const std::string& labels_hash,
-                         const features::RowOptions& o, const std::string& terrain_key) {
-  std::string key = kFeatureAlgorithm;
-  key += "\nclip=" + clip.source_sha256 + "/" + clip.settings_hash + (clip.mirrored ? "/m" : "");
-  key += "\nlabels=" + labels_hash;
-  key += "\nlayout=" + std::string(formats::ToString(o.layout)) + " rotation=" +
-         std::string(formats::ToString(o.rotation)) + " past_relative_to=" +
-         std::string(formats::ToString(o.past_relative_to)) + " past=";
-  for (int k : o.past_frames) key += std::to_string(k) + ",";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, " sigma=%.17g units=%.17g", o.facing_sigma_s, o.pfnn_units_per_metre);
-  key += buf;
-  key += "\nterrain=" + terrain_key;
-  return formats::Sha256Hex(key);
-}
 
 bool FreshSummary(const std::string& path, const std::string& hash, FeaturedClip* out) {
   if (!ReadRowsSummary(path, hash, out)) return false;
@@ -42,15 +22,6 @@ bool FreshSummary(const std::string& path, const std::string& hash, FeaturedClip
 }
 
 }  // namespace
-
-features::RowOptions RowOptionsFor(const formats::Config& config) {
-  features::RowOptions o;
-  o.layout = config.features.layout;
-  o.rotation = config.features.rotation;
-  o.past_relative_to = config.features.past_relative_to;
-  o.past_frames = config.features.past_frames;
-  return o;
-}
 
 namespace {
 
@@ -144,7 +115,8 @@ FeaturedClip FeatureOne(const formats::Config& config, const RunOptions& options
     if (s.ok()) s = ReadLabels(LabelsPath(work, c.id), &labels);
     if (s.ok()) s = ReadClipTerrain(TerrainPath(work, c.id), &terrain);
     if (!s.ok()) return s;
-    hash = FeaturesHash(clip, ReadStageHash(LabelsPath(work, c.id), ClipFile::kLabels), row_options,
+    hash = FeaturesHash({row_options}, {clip.source_sha256, clip.settings_hash, clip.mirrored},
+                        ReadStageHash(LabelsPath(work, c.id), ClipFile::kLabels),
                         ReadStageHash(TerrainPath(work, c.id), ClipFile::kTerrain));
     fresh = !options.force && FreshSummary(path, hash, &out);
     return s;
@@ -194,7 +166,7 @@ Status RunFeatures(const formats::Config& config, const RunOptions& options,
                    const std::vector<LabelledClip>& labelled, FeatureResult* result) {
   const auto start = std::chrono::steady_clock::now();
   *result = FeatureResult{};
-  const features::RowOptions row_options = RowOptionsFor(config);
+  const features::RowOptions row_options = StageOptionsFor(config).features.rows;
   std::vector<const LabelledClip*> todo;
   for (const LabelledClip& c : labelled) {
     if (c.ok) todo.push_back(&c);

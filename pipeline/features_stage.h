@@ -27,9 +27,6 @@ struct FeatureResult {
   double seconds = 0.0;
 };
 
-// Row options from the config's [features].
-features::RowOptions RowOptionsFor(const formats::Config& config);
-
 Status RunFeatures(const formats::Config& config, const RunOptions& options,
                    const std::vector<LabelledClip>& labelled, FeatureResult* result);
 

@@ -18,29 +18,17 @@
 #include "pipeline/clip_files.h"
 #include "pipeline/clip_loop.h"
 #include "pipeline/inputs.h"
+#include "pipeline/stage_options.h"
 
 namespace mocapforge::pipeline {
 namespace fs = std::filesystem;
 namespace {
-
-// Bumped whenever the canonical clip computed from the same inputs changes.
-constexpr const char* kIngestAlgorithm = "ingest-6";
 
 struct ProfileSource {
   bool automatic = true;
   features::ProfileSpec spec;
   std::string text_sha256;
 };
-
-std::string SettingsHash(const formats::Config& config, const ProfileSource& profile) {
-  char buf[256];
-  std::snprintf(buf, sizeof buf, "%s\nscale=%.17g\nup=%s\nfps=%.17g\nrequired_frames=%d\n",
-                kIngestAlgorithm, config.input.scale.value_or(0.0),
-                std::string(formats::ToString(config.input.up)).c_str(), config.input.fps,
-                RequiredFrames(config));
-  return formats::Sha256Hex(std::string(buf) + "profile=" +
-                            (profile.automatic ? std::string("auto") : profile.text_sha256));
-}
 
 std::string Fixed(double v, int digits) {
   char buf[64];
@@ -95,7 +83,7 @@ bool DropLeadingRestPose(formats::BvhFile* file) {
   return true;
 }
 
-Work Canonicalize(const formats::Config& config, const ProfileSource& profile_source,
+Work Canonicalize(const IngestOptions& o, const ProfileSource& profile_source,
                   const InputFile& input, const std::string& bytes, const std::string& sha256,
                   const std::string& settings_hash) {
   Work work;
@@ -116,7 +104,7 @@ Work Canonicalize(const formats::Config& config, const ProfileSource& profile_so
   }
   features::LocalMotion raw;
   features::DecodeLocalMotion(clip.skeleton, file, &raw);
-  const bool z_up = config.input.up == formats::UpAxis::kZ;
+  const bool z_up = o.up == formats::UpAxis::kZ;
   clip.source_up = z_up ? 'z' : 'y';
 
   // Profile: inferred from names and tree, or a profile file resolved against this skeleton.
@@ -129,7 +117,7 @@ Work Canonicalize(const formats::Config& config, const ProfileSource& profile_so
     return work;
   }
   int bad_joint = -1;
-  if (config.input.mirror && !features::IsValidMirrorMap(clip.skeleton, clip.profile.mirror, &bad_joint)) {
+  if (o.mirror && !features::IsValidMirrorMap(clip.skeleton, clip.profile.mirror, &bad_joint)) {
     const auto& names = clip.skeleton.names;
     const auto& mirror = clip.profile.mirror;
     std::string where;
@@ -148,8 +136,8 @@ Work Canonicalize(const formats::Config& config, const ProfileSource& profile_so
   }
 
   // Units: explicit, or guessed from the standing height in file units.
-  if (config.input.scale) {
-    clip.metres_per_unit = *config.input.scale;
+  if (o.scale) {
+    clip.metres_per_unit = *o.scale;
     clip.unit = "explicit";
   } else {
     features::GlobalMotion file_units;
@@ -171,12 +159,12 @@ Work Canonicalize(const formats::Config& config, const ProfileSource& profile_so
   features::ToCanonicalSpace(clip.metres_per_unit, z_up, &clip.skeleton, &raw);
   clip.source_fps = features::SnapFrameRate(file.frame_time_s);
   clip.source_frames = raw.frames;
-  clip.fps = config.input.fps;
+  clip.fps = o.fps;
   features::Resample(raw, clip.source_fps, clip.fps, &clip.local);
   clip.skeleton.channels.assign(clip.skeleton.names.size(), features::JointChannels{});
   clip.skeleton.channel_count = 0;
 
-  const int required = RequiredFrames(config);
+  const int required = o.required_frames;
   if (clip.local.frames < required) {
     work.reason = input.path + ": too short: " + std::to_string(clip.local.frames) + " frames at " +
                   Fixed(clip.fps, 0) + " fps (" + Fixed(clip.local.frames / clip.fps, 2) +
@@ -191,7 +179,7 @@ Work Canonicalize(const formats::Config& config, const ProfileSource& profile_so
   clip.standing_height_m =
       features::MeasureStandingHeight(clip.skeleton, clip.global, 1, &clip.profile).height;
 
-  if (config.input.mirror) {
+  if (o.mirror) {
     CanonicalClip m = clip;
     m.id = MirrorId(clip.id);
     m.mirrored = true;
@@ -246,12 +234,14 @@ namespace {
 
 // Everything the per-input work needs, set up once.
 struct IngestSetup {
+  IngestOptions options;
   std::vector<InputFile> inputs;
   ProfileSource profile;
   std::string settings_hash;
 };
 
 Status SetUp(const formats::Config& config, const RunOptions& options, IngestSetup* setup) {
+  setup->options = StageOptionsFor(config).ingest;
   std::vector<std::string> unmatched;
   std::vector<InputFile>& inputs = setup->inputs;
   inputs = ExpandInputs(config.input.files, config.config_dir, &unmatched);
@@ -267,18 +257,19 @@ Status SetUp(const formats::Config& config, const RunOptions& options, IngestSet
     return Status::Error(ErrorKind::kConfig, "input.files: no input files match");
   }
   ProfileSource& profile = setup->profile;
-  if (config.input.profile != "auto") {
+  const std::string& profile_path = setup->options.profile;
+  if (profile_path != "auto") {
     profile.automatic = false;
     std::string text;
-    if (Status s = formats::ReadFileInto(config.input.profile, &text); !s.ok()) {
+    if (Status s = formats::ReadFileInto(profile_path, &text); !s.ok()) {
       return Status::Error(ErrorKind::kConfig, "input.profile: " + s.message());
     }
-    if (Status s = features::ParseProfileSpec(text, config.input.profile, &profile.spec); !s.ok()) {
+    if (Status s = features::ParseProfileSpec(text, profile_path, &profile.spec); !s.ok()) {
       return s;
     }
     profile.text_sha256 = formats::Sha256Hex(text);
   }
-  setup->settings_hash = SettingsHash(config, profile);
+  setup->settings_hash = IngestSettingsHash(setup->options, profile.text_sha256);
 
   std::error_code ec;
   fs::create_directories(config.output.work + "/clips", ec);
@@ -333,7 +324,7 @@ void IngestOne(const formats::Config& config, const RunOptions& options, const I
     });
     if (!out->empty()) return;
   }
-  Work work = Canonicalize(config, setup.profile, input, *bytes, sha256, setup.settings_hash);
+  Work work = Canonicalize(setup.options, setup.profile, input, *bytes, sha256, setup.settings_hash);
   if (!work.clip) return skip(work.reason);
   const Status write_status = Serialised([&] {
     Status s = WriteClip(*work.clip, path);

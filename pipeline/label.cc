@@ -24,11 +24,6 @@
 namespace mocapforge::pipeline {
 namespace {
 
-// Bumped whenever labels computed from the same inputs change.
-// labels-3: contact defaults measured on the corpus (heel 0.8, toe 0.6 m/s), running flights
-// longer than jump_min_airborne_s are jog flights (features/gait.h).
-constexpr const char* kLabelAlgorithm = "labels-3";
-
 // An annotation file beside the BVH: its text and hash, when it exists.
 struct Annotation {
   bool present = false;
@@ -49,7 +44,7 @@ Annotation ReadAnnotation(const std::string& bvh_path, std::string_view extensio
 
 // The gait_overrides entry for a source path: the longest matching glob (ties: byte order,
 // which is the order of the sorted list).
-const formats::GaitOverride* MatchOverride(const formats::LabelsConfig& labels, const std::string& source) {
+const formats::GaitOverride* MatchOverride(const LabelOptions& labels, const std::string& source) {
   const formats::GaitOverride* best = nullptr;
   const std::string name = std::filesystem::path(source).filename().string();
   for (const formats::GaitOverride& o : labels.gait_overrides) {
@@ -61,42 +56,16 @@ const formats::GaitOverride* MatchOverride(const formats::LabelsConfig& labels, 
   return best;
 }
 
-std::string Number(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
-
 struct ClipInputs {
   Annotation gait_file, labels_csv, phase_file;
   const formats::GaitOverride* override_entry = nullptr;
 };
 
-std::string LabelsHash(const CanonicalClip& clip, const formats::LabelsConfig& labels,
-                       const ClipInputs& in) {
-  std::string key = kLabelAlgorithm;
-  key += "\nclip=" + clip.source_sha256 + "/" + clip.settings_hash + (clip.mirrored ? "/m" : "");
-  key += "\nheel=" + Number(labels.contact_velocity_mps) + "," + Number(labels.contact_height_m);
-  key += "\ntoe=" + Number(labels.toe_velocity_mps()) + "," + Number(labels.toe_height_m());
-  key += "\nhysteresis=" + Number(labels.hysteresis) + "\nmin=" + Number(labels.min_contact_s) +
-         "," + Number(labels.min_gap_s);
-  key += "\ngait=" + (labels.gait ? std::string(formats::ToString(*labels.gait)) : "auto");
-  if (in.override_entry) {
-    key += "\noverride=" + in.override_entry->pattern + ":" +
-           std::string(formats::ToString(in.override_entry->gait));
-  }
-  key += "\nfiles=" + in.gait_file.sha256 + "," + in.labels_csv.sha256 + "," + in.phase_file.sha256;
-  return formats::Sha256Hex(key);
-}
-
-features::ContactOptions ContactOptionsFor(const formats::LabelsConfig& labels) {
-  features::ContactOptions o;
-  o.heel = {labels.contact_velocity_mps, labels.contact_height_m};
-  o.toe = {labels.toe_velocity_mps(), labels.toe_height_m()};
-  o.hysteresis = labels.hysteresis;
-  o.min_contact_s = labels.min_contact_s;
-  o.min_gap_s = labels.min_gap_s;
-  return o;
+std::string LabelsHashOf(const CanonicalClip& clip, const LabelOptions& labels, const ClipInputs& in) {
+  const std::string override_entry =
+      in.override_entry ? in.override_entry->pattern + ":" + std::string(formats::ToString(in.override_entry->gait)) : "";
+  return LabelsHash(labels, {clip.source_sha256, clip.settings_hash, clip.mirrored}, override_entry,
+                    in.gait_file.sha256 + "," + in.labels_csv.sha256 + "," + in.phase_file.sha256);
 }
 
 // The four contact joints, hips and head of a clip, frame-major (world positions, metres).
@@ -129,11 +98,11 @@ struct Automatic {
   std::vector<float> gait;      // [frames * 5]
 };
 
-Automatic ComputeAutomatic(const CanonicalClip& clip, const formats::LabelsConfig& labels) {
+Automatic ComputeAutomatic(const CanonicalClip& clip, const LabelOptions& labels) {
   const int frames = clip.frames();
   const Joints j = JointsOf(clip);
   Automatic a;
-  features::DetectContacts(j.feet, {}, frames, clip.fps, ContactOptionsFor(labels), &a.contacts, &a.diagnostics);
+  features::DetectContacts(j.feet, {}, frames, clip.fps, labels.contacts, &a.contacts, &a.diagnostics);
   features::GaitInputs gi;
   gi.frames = frames;
   gi.fps = clip.fps;
@@ -190,7 +159,7 @@ struct Computed {
 };
 
 // Everything but I/O: contacts, gait, phase of one clip.
-Computed Compute(const CanonicalClip& clip, const formats::LabelsConfig& labels, const ClipInputs& in) {
+Computed Compute(const CanonicalClip& clip, const LabelOptions& labels, const ClipInputs& in) {
   Computed out;
   LabelsSummary& s = out.summary;
   ClipLabels& L = out.labels;
@@ -263,28 +232,10 @@ bool FreshSummary(const std::string& path, const std::string& hash, LabelledClip
 
 }  // namespace
 
-formats::LabelsConfig EffectiveLabels(const formats::LabelsConfig& labels,
-                                      const ContactOverrides& overrides) {
-  formats::LabelsConfig out = labels;
-  if (overrides.velocity_mps) {
-    out.contact_velocity_mps = *overrides.velocity_mps;
-    out.contact_velocity_toe_mps = std::nullopt;
-  }
-  if (overrides.height_m) {
-    out.contact_height_m = *overrides.height_m;
-    out.contact_height_toe_m = std::nullopt;
-  }
-  if (overrides.min_duration_s) {
-    out.min_contact_s = *overrides.min_duration_s;
-    out.min_gap_s = *overrides.min_duration_s;
-  }
-  return out;
-}
-
 namespace {
 
 // One clip: its labels up to date, or computed and written, or skipped.
-LabelledClip LabelOne(const formats::Config& config, const RunOptions& options, const formats::LabelsConfig& labels,
+LabelledClip LabelOne(const formats::Config& config, const RunOptions& options, const LabelOptions& labels,
                       const IngestedClip& c) {
   LabelledClip out;
   out.id = c.id;
@@ -306,7 +257,7 @@ LabelledClip LabelOne(const formats::Config& config, const RunOptions& options, 
     // The hash needs the clip's attributes only; the motion is read when there is work.
     Status s = ReadClipHeader(clip_path, &clip);
     if (!s.ok()) return s;
-    hash = LabelsHash(clip, labels, in);
+    hash = LabelsHashOf(clip, labels, in);
     fresh = !options.force && FreshSummary(path, hash, &out);
     if (fresh) return s;
     have_old = ReadLabels(path, &old).ok();
@@ -368,7 +319,7 @@ Status RunLabel(const formats::Config& config, const RunOptions& options,
                 LabelResult* result) {
   const auto start = std::chrono::steady_clock::now();
   *result = LabelResult{};
-  const formats::LabelsConfig labels = EffectiveLabels(config.labels, overrides);
+  const LabelOptions labels = StageOptionsFor(config, overrides).label;
   const std::vector<const IngestedClip*> todo = OkClips(ingested);
   std::vector<LabelledClip> outcomes;
   const Status s = ForEachClip<LabelledClip>(
@@ -379,12 +330,13 @@ Status RunLabel(const formats::Config& config, const RunOptions& options,
       },
       &outcomes);
   if (!s.ok()) return s;
-  const nlohmann::json extra = {{"contact_velocity_mps", labels.contact_velocity_mps},
-                                {"contact_height_m", labels.contact_height_m},
-                                {"contact_velocity_toe_mps", labels.toe_velocity_mps()},
-                                {"contact_height_toe_m", labels.toe_height_m()},
-                                {"min_contact_s", labels.min_contact_s},
-                                {"min_gap_s", labels.min_gap_s}};
+  const features::ContactOptions& c = labels.contacts;
+  const nlohmann::json extra = {{"contact_velocity_mps", c.heel.velocity_mps},
+                                {"contact_height_m", c.heel.height_m},
+                                {"contact_velocity_toe_mps", c.toe.velocity_mps},
+                                {"contact_height_toe_m", c.toe.height_m},
+                                {"min_contact_s", c.min_contact_s},
+                                {"min_gap_s", c.min_gap_s}};
   return FinishClipStage(options, {WorkReportPath(config, options), "labels", false}, std::move(outcomes),
                          ReportFields, extra, start, result);
 }
@@ -404,6 +356,7 @@ double MeanPhaseDifference(std::span<const double> a, std::span<const double> b)
 Status EvaluateLabels(const formats::Config& config, const RunOptions& options,
                       const std::vector<IngestedClip>& ingested, LabelEvaluation* result) {
   *result = LabelEvaluation{};
+  const LabelOptions label_options = StageOptionsFor(config).label;
   const std::vector<const IngestedClip*> todo = OkClips(ingested);
   const int n = static_cast<int>(todo.size());
   result->clips.resize(static_cast<std::size_t>(n));
@@ -435,7 +388,7 @@ Status EvaluateLabels(const formats::Config& config, const RunOptions& options,
     }
     const int frames = clip.frames();
     e.frames = frames;
-    const Automatic automatic = ComputeAutomatic(clip, config.labels);
+    const Automatic automatic = ComputeAutomatic(clip, label_options);
 
     std::vector<float>& pred = predicted[static_cast<std::size_t>(i)];
     std::vector<float>& ref = reference[static_cast<std::size_t>(i)];

@@ -16,19 +16,9 @@
 #include "pipeline/clip_files.h"
 #include "pipeline/clip_loop.h"
 #include "pipeline/ingest.h"
+#include "pipeline/stage_options.h"
 
 namespace mocapforge::pipeline {
-
-// Thresholds given on the command line (`mocapforge contacts`), over the config's.
-struct ContactOverrides {
-  std::optional<double> velocity_mps;    // heel and toe
-  std::optional<double> height_m;        // heel and toe
-  std::optional<double> min_duration_s;  // min_contact_s and min_gap_s
-};
-
-// The config's [labels] with the overrides applied.
-formats::LabelsConfig EffectiveLabels(const formats::LabelsConfig& labels,
-                                      const ContactOverrides& overrides);
 
 // A clip's outcome and, when ok, its figures (gait_source: "gait-file", "labels-csv",
 // "override", "config", "auto"; phase_source: "phase-file", "contacts").

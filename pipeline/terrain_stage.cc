@@ -19,10 +19,10 @@
 #include "formats/sha256.h"
 #include "pipeline/clip_files.h"
 #include "pipeline/clip_loop.h"
-#include "pipeline/features_stage.h"
 #include "pipeline/inputs.h"
 #include "terrain/raycaster.h"
 #include "pipeline/report.h"
+#include "pipeline/stage_options.h"
 #include "terrain/terrain_fitter.h"
 
 namespace mocapforge::pipeline {
@@ -31,8 +31,6 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-// Bumped whenever the terrain computed from the same inputs changes.
-constexpr const char* kTerrainAlgorithm = "terrain-1";
 // Foot points are taken every kFitStride-th frame for the fit (30 per second at 60 fps: a
 // planted foot gives the same point for many frames); every frame for the diagnostics.
 constexpr int kFitStride = 2;
@@ -64,33 +62,10 @@ struct Terrain {
   std::string key;  // hash of everything the terrain of a clip depends on besides the clip
 };
 
-std::string Hex(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%a", v);
-  return buf;
-}
-
-std::string BaseKey(const formats::Config& config) {
-  const formats::TerrainConfig& t = config.terrain;
-  const features::RowOptions ro = RowOptionsFor(config);
-  std::string key = kTerrainAlgorithm;
-  key += "\nmode=" + std::string(formats::ToString(t.mode));
-  key += "\nlayout=" + std::string(formats::ToString(ro.layout)) + " past=";
-  for (int k : ro.past_frames) key += std::to_string(k) + ",";
-  key += " sigma=" + Hex(ro.facing_sigma_s);
-  if (t.mode == formats::TerrainMode::kFit) {
-    key += "\nvariants=" + std::to_string(t.variants) + " patches=" + std::to_string(t.patch_count) +
-           " size=" + Hex(t.patch_size_m) + " seed=" + std::to_string(t.seed) +
-           " flat=" + Hex(t.flat_threshold_m) + " cell=" + Hex(t.cell_m) + " scale=" + Hex(t.height_scale) +
-           " generated=" + std::to_string(t.generated);
-  }
-  return key;
-}
-
 // The source files of [terrain].sources, in a stable order.
-Status SourceFiles(const formats::Config& config, std::vector<std::string>* files) {
+Status SourceFiles(const TerrainOptions& t, std::vector<std::string>* files) {
   files->clear();
-  for (const std::string& pattern : config.terrain.sources) {
+  for (const std::string& pattern : t.sources) {
     std::vector<std::string> matched = ExpandGlob(pattern);
     if (matched.empty()) {
       return Status::Error(ErrorKind::kConfig, "terrain.sources: no file matches " + pattern);
@@ -130,7 +105,7 @@ Status WriteGenerated(const std::string& dir, const std::string& key,
 
 // The patch database: WORK/terrain/patches.h5, sampled unless it is there for this key.
 Status PatchDatabase(const std::string& path, const std::string& key,
-                     std::span<const terrain::SourceExtent> extents, const formats::TerrainConfig& t,
+                     std::span<const terrain::SourceExtent> extents, const TerrainOptions& t,
                      std::vector<terrain::Placement>* out) {
   {
     std::unique_ptr<formats::H5Reader> r;
@@ -168,14 +143,13 @@ Status PatchDatabase(const std::string& path, const std::string& key,
 }
 
 // The names and checksums of the sources go into the key; nothing is loaded yet.
-Status TerrainKey(const formats::Config& config, Terrain* terrain, std::vector<std::string>* files) {
-  terrain->key = BaseKey(config);
-  if (config.terrain.mode != formats::TerrainMode::kFit) return Status::Ok();
-  if (Status s = SourceFiles(config, files); !s.ok()) return s;
+Status TerrainKey(const TerrainOptions& t, Terrain* terrain, std::vector<std::string>* files) {
+  terrain->key = TerrainBaseKey(t);
+  if (t.mode != formats::TerrainMode::kFit) return Status::Ok();
+  if (Status s = SourceFiles(t, files); !s.ok()) return s;
   std::string sources_key;
   if (files->empty()) {
-    sources_key = "generated seed=" + std::to_string(config.terrain.seed) +
-                  " count=" + std::to_string(config.terrain.generated);
+    sources_key = "generated seed=" + std::to_string(t.seed) + " count=" + std::to_string(t.generated);
   }
   for (const std::string& file : *files) {
     std::string sha;
@@ -187,9 +161,9 @@ Status TerrainKey(const formats::Config& config, Terrain* terrain, std::vector<s
 }
 
 // Loads (or generates) the sources, builds their scenes and the patch database.
-Status LoadTerrain(const formats::Config& config, const std::vector<std::string>& files, Terrain* terrain) {
-  const formats::TerrainConfig& t = config.terrain;
-  const std::string dir = config.output.work + "/terrain";
+Status LoadTerrain(const std::string& work_dir, const TerrainOptions& t, const std::vector<std::string>& files,
+                   Terrain* terrain) {
+  const std::string dir = work_dir + "/terrain";
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) return Status::Error(ErrorKind::kIo, dir + ": cannot create directory: " + ec.message());
@@ -306,9 +280,9 @@ struct ClipInputsForTerrain {
 
 class ClipFitter {
  public:
-  ClipFitter(const formats::Config& config, const Terrain& terrain, const ClipInputsForTerrain& in)
-      : config_(config), terrain_(terrain), clip_(*in.clip), labels_(*in.labels), labelled_(*in.labelled),
-        row_options_(RowOptionsFor(config)), fit_(config.terrain.mode == formats::TerrainMode::kFit) {}
+  ClipFitter(const TerrainOptions& options, const Terrain& terrain, const ClipInputsForTerrain& in)
+      : options_(options), terrain_(terrain), clip_(*in.clip), labels_(*in.labels), labelled_(*in.labelled),
+        row_options_(options.Rows()), fit_(options.mode == formats::TerrainMode::kFit) {}
 
   Status Run(int threads, ClipTerrain* out, TerrainedClip* summary);
 
@@ -317,7 +291,7 @@ class ClipFitter {
   void FitOne(SegmentWork* w, int fit_threads) const;
   void BuildMap(const std::vector<SegmentWork>& work, ClipTerrain* out, terrain::QueryStats* stats) const;
 
-  const formats::Config& config_;
+  const TerrainOptions& options_;
   const Terrain& terrain_;
   const CanonicalClip& clip_;
   const ClipLabels& labels_;
@@ -363,8 +337,8 @@ void ClipFitter::FitOne(SegmentWork* w, int fit_threads) const {
                                   kFitStride, &fit_feet);
   if (fit_) {
     terrain::FitOptions fo;
-    fo.k = config_.terrain.variants;
-    fo.flat_threshold_m = config_.terrain.flat_threshold_m;
+    fo.k = options_.variants;
+    fo.flat_threshold_m = options_.flat_threshold_m;
     terrain::FitRunOptions run;
     run.threads = fit_threads;
     w->status = terrain::FitSegment(terrain_.raycaster, terrain_.placements, fit_feet, fo, &w->fit, run);
@@ -561,12 +535,6 @@ Status ClipFitter::Run(int threads, ClipTerrain* out, TerrainedClip* summary) {
   return Status::Ok();
 }
 
-std::string TerrainHash(const Terrain& terrain, const CanonicalClip& clip, const std::string& labels_hash) {
-  std::string key = terrain.key;
-  key += "\nclip=" + clip.source_sha256 + "/" + clip.settings_hash + (clip.mirrored ? "/m" : "");
-  key += "\nlabels=" + labels_hash;
-  return formats::Sha256Hex(key);
-}
 
 // The summary stored in an up-to-date file.
 bool FreshTerrain(const std::string& path, const std::string& hash, TerrainedClip* out) {
@@ -591,8 +559,8 @@ struct LazyTerrain {
 
 // One clip: its terrain up to date, or fitted and written, or skipped. A non-ok Status fails
 // the run (the sources cannot be loaded, or an internal error).
-Status TerrainOne(const formats::Config& config, const RunOptions& options, int threads, const LabelledClip& c,
-                  LazyTerrain* lazy, TerrainedClip* out) {
+Status TerrainOne(const formats::Config& config, const TerrainOptions& terrain_options, const RunOptions& options,
+                  int threads, const LabelledClip& c, LazyTerrain* lazy, TerrainedClip* out) {
   out->id = c.id;
   out->source = c.source;
   const auto clip_start = Clock::now();
@@ -606,19 +574,20 @@ Status TerrainOne(const formats::Config& config, const RunOptions& options, int 
   }
   if (st.ok()) {
     const std::string path = TerrainPath(work, c.id);
-    const std::string hash = TerrainHash(lazy->terrain, clip, ReadStageHash(LabelsPath(work, c.id), ClipFile::kLabels));
+    const std::string hash = TerrainHash(lazy->terrain.key, {clip.source_sha256, clip.settings_hash, clip.mirrored},
+                                            ReadStageHash(LabelsPath(work, c.id), ClipFile::kLabels));
     if (!options.force && FreshTerrain(path, hash, out)) {
       out->id = c.id;
       out->source = c.source;
     } else {
       if (!lazy->prepared) {
         const auto setup = Clock::now();
-        if (Status s = LoadTerrain(config, lazy->files, &lazy->terrain); !s.ok()) return s;
+        if (Status s = LoadTerrain(work, terrain_options, lazy->files, &lazy->terrain); !s.ok()) return s;
         lazy->setup_seconds = Seconds(setup);
         lazy->prepared = true;
       }
       ClipTerrain t;
-      ClipFitter fitter(config, lazy->terrain, {&clip, &labels, &c});
+      ClipFitter fitter(terrain_options, lazy->terrain, {&clip, &labels, &c});
       st = fitter.Run(threads, &t, out);
       if (st.ok()) st = WriteClipTerrain(path, hash, t, *out);
     }
@@ -658,7 +627,8 @@ Status RunTerrain(const formats::Config& config, const RunOptions& options,
   // The key first: when every clip is up to date, the sources are never loaded.
   const int threads = LoopThreads(options);
   LazyTerrain lazy{Terrain(threads), {}, false, 0.0};
-  if (Status s = TerrainKey(config, &lazy.terrain, &lazy.files); !s.ok()) return s;
+  const TerrainOptions terrain_options = StageOptionsFor(config).terrain;
+  if (Status s = TerrainKey(terrain_options, &lazy.terrain, &lazy.files); !s.ok()) return s;
   // Clips one after another: each segment fit uses every thread. HDF5 is only touched between
   // fits, from this thread, so the reads and writes need no lock.
   std::vector<TerrainedClip> outcomes;
@@ -666,14 +636,15 @@ Status RunTerrain(const formats::Config& config, const RunOptions& options,
       options, {"terrain", 1, false}, static_cast<int>(todo.size()),
       [&](int i, int, std::vector<TerrainedClip>* out) {
         out->emplace_back();
-        return TerrainOne(config, options, threads, *todo[static_cast<std::size_t>(i)], &lazy, &out->back());
+        return TerrainOne(config, terrain_options, options, threads, *todo[static_cast<std::size_t>(i)], &lazy,
+                          &out->back());
       },
       &outcomes);
   if (!s.ok()) return s;
   result->setup_seconds = lazy.setup_seconds;
   result->sources = lazy.terrain.raycaster.source_count();
   result->placements = static_cast<int>(lazy.terrain.placements.size());
-  const nlohmann::json extra = {{"mode", std::string(formats::ToString(config.terrain.mode))},
+  const nlohmann::json extra = {{"mode", std::string(formats::ToString(terrain_options.mode))},
                                 {"sources", result->sources},
                                 {"placements", result->placements},
                                 {"setup_seconds", result->setup_seconds}};
