@@ -33,7 +33,7 @@
 #include "formats/file_io.h"
 #include "formats/h5_file.h"
 #include "formats/sha256.h"
-#include "pipeline/clip_store.h"
+#include "pipeline/clip_files.h"
 #include "pipeline/inputs.h"
 #include "tests/support/temp_dir.h"
 

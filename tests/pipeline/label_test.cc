@@ -29,7 +29,7 @@
 
 #include "formats/config.h"
 #include "formats/file_io.h"
-#include "pipeline/clip_store.h"
+#include "pipeline/clip_files.h"
 #include "pipeline/inputs.h"
 #include "pipeline/stages.h"
 #include "tests/support/temp_dir.h"

@@ -23,7 +23,7 @@
 #include "features/rows.h"
 #include "formats/config.h"
 #include "formats/file_io.h"
-#include "pipeline/clip_store.h"
+#include "pipeline/clip_files.h"
 #include "pipeline/features_stage.h"
 #include "pipeline/stages.h"
 #include "tests/support/temp_dir.h"
