@@ -3,11 +3,9 @@ add_executable(mocapforge
   main.cc
   command_inspect.cc
   command_fk.cc
-  command_ingest.cc
+  command_stage.cc
   command_label.cc
   command_contacts.cc
-  command_features.cc
-  command_build.cc
   command_verify.cc
   command_merge_stats.cc
   command_stats.cc

@@ -15,22 +15,18 @@ struct ContactsArgs {
 };
 
 int RunContactsCommand(const ContactsArgs& args) {
-  formats::Config config;
-  if (!LoadConfigOrReport(args.config, &config)) return 2;
-  pipeline::PipelineResult result;
-  if (Status s = pipeline::RunPipeline(config, args.options, pipeline::Stage::kLabel, args.overrides, &result);
-      !s.ok()) {
-    return ReportError(s);
-  }
-  const int code = FinishPipeline(result, config, args.options);
-  const formats::LabelsConfig used = pipeline::EffectiveLabels(config.labels, args.overrides);
-  if (args.overrides.velocity_mps || args.overrides.height_m || args.overrides.min_duration_s) {
-    std::fprintf(stderr,
-                 "contacts: thresholds used: velocity %g m/s, height %g m, min contact %g s, min gap %g s "
-                 "(the config's [labels] keep their values; set them there to keep these)\n",
-                 used.contact_velocity_mps, used.contact_height_m, used.min_contact_s, used.min_gap_s);
-  }
-  return code;
+  return RunStageCommand(
+      args.config, args.options, pipeline::Stage::kLabel, args.overrides,
+      [&](const pipeline::PipelineResult&, const formats::Config& config, int code) {
+        const formats::LabelsConfig used = pipeline::EffectiveLabels(config.labels, args.overrides);
+        if (args.overrides.velocity_mps || args.overrides.height_m || args.overrides.min_duration_s) {
+          std::fprintf(stderr,
+                       "contacts: thresholds used: velocity %g m/s, height %g m, min contact %g s, min gap %g s "
+                       "(the config's [labels] keep their values; set them there to keep these)\n",
+                       used.contact_velocity_mps, used.contact_height_m, used.min_contact_s, used.min_gap_s);
+        }
+        return code;
+      });
 }
 
 }  // namespace

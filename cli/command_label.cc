@@ -73,20 +73,17 @@ void PrintEvaluation(const pipeline::LabelEvaluation& ev) {
 }
 
 int RunLabelCommand(const LabelArgs& args) {
-  formats::Config config;
-  if (!LoadConfigOrReport(args.config, &config)) return 2;
-  pipeline::PipelineResult result;
-  if (Status s = pipeline::RunPipeline(config, args.options, pipeline::Stage::kLabel, {}, &result); !s.ok()) {
-    return ReportError(s);
-  }
-  const int code = FinishPipeline(result, config, args.options);
-  if (!args.eval) return code;
-  pipeline::LabelEvaluation evaluation;
-  if (Status s = pipeline::EvaluateLabels(config, args.options, result.ingest.clips, &evaluation); !s.ok()) {
-    return ReportError(s);
-  }
-  PrintEvaluation(evaluation);
-  return code;
+  return RunStageCommand(args.config, args.options, pipeline::Stage::kLabel, {},
+                         [&](const pipeline::PipelineResult& result, const formats::Config& config, int code) {
+                           if (!args.eval) return code;
+                           pipeline::LabelEvaluation evaluation;
+                           if (Status s = pipeline::EvaluateLabels(config, args.options, result.ingest.clips, &evaluation);
+                               !s.ok()) {
+                             return ReportError(s);
+                           }
+                           PrintEvaluation(evaluation);
+                           return code;
+                         });
 }
 
 }  // namespace

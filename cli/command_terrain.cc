@@ -48,13 +48,7 @@ struct FitArgs {
 };
 
 int RunFit(const FitArgs& args) {
-  formats::Config config;
-  if (!LoadConfigOrReport(args.config, &config)) return 2;
-  pipeline::PipelineResult result;
-  if (Status s = pipeline::RunPipeline(config, args.options, pipeline::Stage::kTerrain, {}, &result); !s.ok()) {
-    return ReportError(s);
-  }
-  return FinishPipeline(result, config, args.options);
+  return RunStageCommand(args.config, args.options, pipeline::Stage::kTerrain, {});
 }
 
 }  // namespace

@@ -5,13 +5,15 @@
 
 #include <functional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <CLI/CLI.hpp>
 
 #include "formats/config.h"
 #include "formats/status.h"
-#include "pipeline/ingest.h"
+#include "pipeline/run_options.h"
+#include "pipeline/stages.h"
 
 namespace mocapforge::cli {
 
@@ -22,18 +24,26 @@ struct Command {
 
 void AddInspectCommand(CLI::App& root, std::vector<Command>* commands);
 void AddFkCommand(CLI::App& root, std::vector<Command>* commands);
-void AddIngestCommand(CLI::App& root, std::vector<Command>* commands);
 void AddLabelCommand(CLI::App& root, std::vector<Command>* commands);
 void AddContactsCommand(CLI::App& root, std::vector<Command>* commands);
-void AddFeaturesCommand(CLI::App& root, std::vector<Command>* commands);
-void AddBuildCommand(CLI::App& root, std::vector<Command>* commands);
-void AddShardCommand(CLI::App& root, std::vector<Command>* commands);
 void AddVerifyCommand(CLI::App& root, std::vector<Command>* commands);
 void AddMergeStatsCommand(CLI::App& root, std::vector<Command>* commands);
 void AddStatsCommand(CLI::App& root, std::vector<Command>* commands);
 void AddReportCommand(CLI::App& root, std::vector<Command>* commands);
 void AddRenderCommand(CLI::App& root, std::vector<Command>* commands);
 void AddTerrainCommand(CLI::App& root, std::vector<Command>* commands);
+// One of the table of cli/command_stage.cc: "ingest", "features", "build" or "shard".
+void AddStageCommand(CLI::App& root, std::string_view name, std::vector<Command>* commands);
+
+// What a stage command does after the pipeline ran and its log was printed (label --eval, the
+// thresholds `contacts` used); gets the exit code so far and returns the command's.
+using StageThen =
+    std::function<int(const pipeline::PipelineResult& result, const formats::Config& config, int code)>;
+
+// The adapter every stage command shares: loads the config (exit code 2 when it is invalid),
+// runs the stages up to `last`, prints their log (FinishPipeline), then `then`.
+int RunStageCommand(const std::string& config_path, const pipeline::RunOptions& options, pipeline::Stage last,
+                    const pipeline::ContactOverrides& overrides, const StageThen& then = {});
 
 // The options every stage command shares: -j/--threads, --force, --strict, --quiet.
 void AddRunOptions(CLI::App* app, pipeline::RunOptions* options);

@@ -51,12 +51,12 @@ int Main(int argc, char** argv) {
   std::vector<Command> commands;
   AddInspectCommand(app, &commands);
   AddFkCommand(app, &commands);
-  AddBuildCommand(app, &commands);
-  AddIngestCommand(app, &commands);
+  AddStageCommand(app, "build", &commands);
+  AddStageCommand(app, "ingest", &commands);
   AddLabelCommand(app, &commands);
   AddContactsCommand(app, &commands);
-  AddFeaturesCommand(app, &commands);
-  AddShardCommand(app, &commands);
+  AddStageCommand(app, "features", &commands);
+  AddStageCommand(app, "shard", &commands);
   AddVerifyCommand(app, &commands);
   AddMergeStatsCommand(app, &commands);
   AddStatsCommand(app, &commands);
