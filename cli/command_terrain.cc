@@ -1,7 +1,6 @@
 // mocapforge terrain generate -o DIR [--seed S] [--count N] [--cells C] [--cell-size M]
 // mocapforge terrain CONFIG.toml [-j N] [--force] [--strict] [--quiet]   (the terrain stage)
 #include <cstdio>
-#include <filesystem>
 #include <memory>
 
 #include "cli/commands.h"
@@ -22,19 +21,12 @@ struct GenerateArgs {
 };
 
 int RunGenerate(const GenerateArgs& args) {
-  std::error_code ec;
-  std::filesystem::create_directories(args.out_dir, ec);
-  if (ec) return ReportError(Status::Error(ErrorKind::kIo, args.out_dir + ": cannot create directory: " + ec.message()));
-  for (int i = 0; i < args.count; ++i) {
-    const auto kind = static_cast<terrain::TerrainKind>(i % terrain::kTerrainKindCount);
-    const formats::Heightmap map =
-        terrain::GenerateTerrain(kind, terrain::TerrainSetSeed(args.seed, i), args.cells, args.cell_m);
-    char name[64];
-    std::snprintf(name, sizeof name, "map_%03d_%s.txt", i, std::string(terrain::TerrainKindName(kind)).c_str());
-    const std::string path = args.out_dir + "/" + name;
-    if (Status s = formats::WriteFileAtomic(path, formats::WriteTextGrid(map)); !s.ok()) return ReportError(s);
-    std::printf("%s\n", path.c_str());
+  std::vector<std::string> paths;
+  if (Status s = terrain::WriteTerrainSet(args.out_dir, args.seed, args.count, args.cells, args.cell_m, &paths);
+      !s.ok()) {
+    return ReportError(s);
   }
+  for (const std::string& path : paths) std::printf("%s\n", path.c_str());
   std::fprintf(stderr,
                "terrain: %d maps of %d x %d cells of %g m (text grids in metres; use them with "
                "[terrain] sources = [\"%s/*.txt\"], cell_m = %g)\n",

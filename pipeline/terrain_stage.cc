@@ -82,23 +82,13 @@ bool EndsWith(const std::string& s, std::string_view suffix) {
 }
 
 // Writes the generated maps to WORK/terrain/generated/ unless they are there for this key.
-Status WriteGenerated(const std::string& dir, const std::string& key,
-                      const std::vector<formats::Heightmap>& maps, std::vector<std::string>* names) {
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec) return Status::Error(ErrorKind::kIo, dir + ": cannot create directory: " + ec.message());
-  for (std::size_t i = 0; i < maps.size(); ++i) {
-    char name[64];
-    std::snprintf(name, sizeof name, "map_%03zu_%s.txt", i,
-                  std::string(terrain::TerrainKindName(
-                                  static_cast<terrain::TerrainKind>(i % terrain::kTerrainKindCount)))
-                      .c_str());
-    names->push_back(dir + "/" + name);
-  }
+Status WriteGenerated(const std::string& dir, const std::string& key, const TerrainOptions& t,
+                      std::vector<std::string>* names) {
+  for (int i = 0; i < t.generated; ++i) names->push_back(terrain::TerrainSetPath(dir, i));
   std::string stored;
   if (formats::ReadFileInto(dir + "/KEY", &stored).ok() && stored == key) return Status::Ok();
-  for (std::size_t i = 0; i < maps.size(); ++i) {
-    if (Status s = formats::WriteFileAtomic((*names)[i], formats::WriteTextGrid(maps[i])); !s.ok()) return s;
+  if (Status s = terrain::WriteTerrainSet(dir, t.seed, t.generated, kGeneratedCells, kGeneratedCellM); !s.ok()) {
+    return s;
   }
   return formats::WriteFileAtomic(dir + "/KEY", key);
 }
@@ -171,7 +161,7 @@ Status LoadTerrain(const std::string& work_dir, const TerrainOptions& t, const s
   if (files.empty()) {
     const std::vector<formats::Heightmap> maps =
         terrain::GenerateTerrainSet(t.seed, t.generated, kGeneratedCells, kGeneratedCellM);
-    if (Status s = WriteGenerated(dir + "/generated", terrain->key, maps, &terrain->names); !s.ok()) return s;
+    if (Status s = WriteGenerated(dir + "/generated", terrain->key, t, &terrain->names); !s.ok()) return s;
     for (std::size_t i = 0; i < maps.size(); ++i) {
       if (Status s = rc.AddHeightmap(maps[i], terrain->names[i]); !s.ok()) return s;
     }

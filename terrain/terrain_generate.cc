@@ -7,6 +7,11 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include "formats/file_io.h"
 
 namespace mocapforge::terrain {
 namespace {
@@ -273,6 +278,28 @@ std::vector<formats::Heightmap> GenerateTerrainSet(std::uint64_t seed, int count
                                    TerrainSetSeed(seed, i), cells, cell_m));
   }
   return maps;
+}
+
+std::string TerrainSetPath(const std::string& dir, int index) {
+  char name[64];
+  std::snprintf(name, sizeof name, "map_%03d_%s.txt", index,
+                std::string(TerrainKindName(static_cast<TerrainKind>(index % kTerrainKindCount))).c_str());
+  return dir + "/" + name;
+}
+
+Status WriteTerrainSet(const std::string& dir, std::uint64_t seed, int count, int cells, double cell_m,
+                       std::vector<std::string>* paths) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) return Status::Error(ErrorKind::kIo, dir + ": cannot create directory: " + ec.message());
+  for (int i = 0; i < count; ++i) {
+    const formats::Heightmap map =
+        GenerateTerrain(static_cast<TerrainKind>(i % kTerrainKindCount), TerrainSetSeed(seed, i), cells, cell_m);
+    const std::string path = TerrainSetPath(dir, i);
+    if (Status s = formats::WriteFileAtomic(path, formats::WriteTextGrid(map)); !s.ok()) return s;
+    if (paths != nullptr) paths->push_back(path);
+  }
+  return Status::Ok();
 }
 
 }  // namespace mocapforge::terrain

@@ -12,10 +12,12 @@
 
 #include <cstdint>
 #include <span>
+#include <string>
 #include <string_view>
 #include <vector>
 
 #include "formats/heightmap.h"
+#include "formats/status.h"
 
 namespace mocapforge::terrain {
 
@@ -84,5 +86,15 @@ std::vector<formats::Heightmap> GenerateTerrainSet(std::uint64_t seed, int count
 
 // Seed of map i of a set (exposed for tools that generate one map of a set at a time).
 std::uint64_t TerrainSetSeed(std::uint64_t seed, int index);
+
+// The file of map `index` of a set written to `dir`: "<dir>/map_<index, 3 digits>_<kind>.txt".
+std::string TerrainSetPath(const std::string& dir, int index);
+
+// Writes the maps of GenerateTerrainSet(seed, count, cells, cell_m), generated one at a time,
+// as text grids (metres, formats/heightmap.h) at TerrainSetPath(dir, i), each atomically;
+// creates `dir`. `paths`, when given, gets the files in order. Used by `terrain generate` and
+// the terrain stage (WORK/terrain/generated/).
+Status WriteTerrainSet(const std::string& dir, std::uint64_t seed, int count, int cells, double cell_m,
+                       std::vector<std::string>* paths = nullptr);
 
 }  // namespace mocapforge::terrain
