@@ -1,8 +1,11 @@
 # pipeline: stages over whole files and datasets; the only layer with parallel loops.
 add_library(mocapforge_pipeline STATIC
   raw_clip.cc
+  run_options.cc
+  clip_loop.cc
+  stage_options.cc
   inputs.cc
-  clip_store.cc
+  clip_files.cc
   report.cc
   ingest.cc
   label.cc

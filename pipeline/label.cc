@@ -1,7 +1,6 @@
 #include "pipeline/label.h"
 
 #include <fnmatch.h>
-#include <omp.h>
 
 #include <algorithm>
 #include <chrono>
@@ -17,20 +16,13 @@
 #include "features/rows.h"
 #include "formats/annotations.h"
 #include "formats/file_io.h"
-#include "formats/h5_file.h"
 #include "formats/sha256.h"
-#include "pipeline/clip_store.h"
+#include "pipeline/clip_files.h"
+#include "pipeline/clip_loop.h"
 #include "pipeline/inputs.h"
-#include "pipeline/progress.h"
-#include "pipeline/report.h"
 
 namespace mocapforge::pipeline {
 namespace {
-
-// Bumped whenever labels computed from the same inputs change.
-// labels-3: contact defaults measured on the corpus (heel 0.8, toe 0.6 m/s), running flights
-// longer than jump_min_airborne_s are jog flights (features/gait.h).
-constexpr const char* kLabelAlgorithm = "labels-3";
 
 // An annotation file beside the BVH: its text and hash, when it exists.
 struct Annotation {
@@ -52,7 +44,7 @@ Annotation ReadAnnotation(const std::string& bvh_path, std::string_view extensio
 
 // The gait_overrides entry for a source path: the longest matching glob (ties: byte order,
 // which is the order of the sorted list).
-const formats::GaitOverride* MatchOverride(const formats::LabelsConfig& labels, const std::string& source) {
+const formats::GaitOverride* MatchOverride(const LabelOptions& labels, const std::string& source) {
   const formats::GaitOverride* best = nullptr;
   const std::string name = std::filesystem::path(source).filename().string();
   for (const formats::GaitOverride& o : labels.gait_overrides) {
@@ -64,42 +56,16 @@ const formats::GaitOverride* MatchOverride(const formats::LabelsConfig& labels, 
   return best;
 }
 
-std::string Number(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
-
 struct ClipInputs {
   Annotation gait_file, labels_csv, phase_file;
   const formats::GaitOverride* override_entry = nullptr;
 };
 
-std::string LabelsHash(const CanonicalClip& clip, const formats::LabelsConfig& labels,
-                       const ClipInputs& in) {
-  std::string key = kLabelAlgorithm;
-  key += "\nclip=" + clip.source_sha256 + "/" + clip.settings_hash + (clip.mirrored ? "/m" : "");
-  key += "\nheel=" + Number(labels.contact_velocity_mps) + "," + Number(labels.contact_height_m);
-  key += "\ntoe=" + Number(labels.toe_velocity_mps()) + "," + Number(labels.toe_height_m());
-  key += "\nhysteresis=" + Number(labels.hysteresis) + "\nmin=" + Number(labels.min_contact_s) +
-         "," + Number(labels.min_gap_s);
-  key += "\ngait=" + (labels.gait ? std::string(formats::ToString(*labels.gait)) : "auto");
-  if (in.override_entry) {
-    key += "\noverride=" + in.override_entry->pattern + ":" +
-           std::string(formats::ToString(in.override_entry->gait));
-  }
-  key += "\nfiles=" + in.gait_file.sha256 + "," + in.labels_csv.sha256 + "," + in.phase_file.sha256;
-  return formats::Sha256Hex(key);
-}
-
-features::ContactOptions ContactOptionsFor(const formats::LabelsConfig& labels) {
-  features::ContactOptions o;
-  o.heel = {labels.contact_velocity_mps, labels.contact_height_m};
-  o.toe = {labels.toe_velocity_mps(), labels.toe_height_m()};
-  o.hysteresis = labels.hysteresis;
-  o.min_contact_s = labels.min_contact_s;
-  o.min_gap_s = labels.min_gap_s;
-  return o;
+std::string LabelsHashOf(const CanonicalClip& clip, const LabelOptions& labels, const ClipInputs& in) {
+  const std::string override_entry =
+      in.override_entry ? in.override_entry->pattern + ":" + std::string(formats::ToString(in.override_entry->gait)) : "";
+  return LabelsHash(labels, {clip.source_sha256, clip.settings_hash, clip.mirrored}, override_entry,
+                    in.gait_file.sha256 + "," + in.labels_csv.sha256 + "," + in.phase_file.sha256);
 }
 
 // The four contact joints, hips and head of a clip, frame-major (world positions, metres).
@@ -132,11 +98,11 @@ struct Automatic {
   std::vector<float> gait;      // [frames * 5]
 };
 
-Automatic ComputeAutomatic(const CanonicalClip& clip, const formats::LabelsConfig& labels) {
+Automatic ComputeAutomatic(const CanonicalClip& clip, const LabelOptions& labels) {
   const int frames = clip.frames();
   const Joints j = JointsOf(clip);
   Automatic a;
-  features::DetectContacts(j.feet, {}, frames, clip.fps, ContactOptionsFor(labels), &a.contacts, &a.diagnostics);
+  features::DetectContacts(j.feet, {}, frames, clip.fps, labels.contacts, &a.contacts, &a.diagnostics);
   features::GaitInputs gi;
   gi.frames = frames;
   gi.fps = clip.fps;
@@ -188,14 +154,14 @@ Status PhaseFromFile(const CanonicalClip& clip, const Annotation& file, std::vec
 
 struct Computed {
   ClipLabels labels;
-  LabelledClip summary;
+  LabelsSummary summary;
   std::string error;
 };
 
 // Everything but I/O: contacts, gait, phase of one clip.
-Computed Compute(const CanonicalClip& clip, const formats::LabelsConfig& labels, const ClipInputs& in) {
+Computed Compute(const CanonicalClip& clip, const LabelOptions& labels, const ClipInputs& in) {
   Computed out;
-  LabelledClip& s = out.summary;
+  LabelsSummary& s = out.summary;
   ClipLabels& L = out.labels;
   const int frames = clip.frames();
   L.frames = frames;
@@ -253,237 +219,126 @@ Computed Compute(const CanonicalClip& clip, const formats::LabelsConfig& labels,
     s.phase_source = "contacts";
   }
   s.frames = frames;
-  s.ok = true;
   return out;
 }
 
-Status WriteLabels(const std::string& path, const std::string& hash, const ClipLabels& L,
-                   const LabelledClip& s) {
-  std::unique_ptr<formats::H5Writer> w;
-  if (Status st = formats::H5Writer::Create(path, &w); !st.ok()) return st;
-  const std::uint64_t frames = static_cast<std::uint64_t>(L.frames);
-  const std::uint64_t d4[] = {frames, 4};
-  const std::uint64_t d5[] = {frames, 5};
-  const std::uint64_t d1[] = {frames};
-  std::vector<double> duty(s.duty_factor.begin(), s.duty_factor.end());
-  std::vector<double> planted(s.planted_clearance_m.begin(), s.planted_clearance_m.end());
-  std::vector<double> share(s.gait_share.begin(), s.gait_share.end());
-  std::vector<std::int32_t> lifted(s.slow_but_lifted_frames.begin(), s.slow_but_lifted_frames.end());
-  const std::uint64_t n4[] = {4};
-  const std::uint64_t n5[] = {5};
-  for (Status st : {w->WriteFloat32("/contacts", L.contacts, d4), w->WriteFloat32("/gait", L.gait, d5),
-                    w->WriteFloat64("/phase", L.phase, d1), w->WriteFloat64("/dphase", L.dphase, d1),
-                    w->WriteFloat64("/diagnostics/duty_factor", duty, n4),
-                    w->WriteFloat64("/diagnostics/planted_clearance_m", planted, n4),
-                    w->WriteInt32("/diagnostics/slow_but_lifted_frames", lifted, n4),
-                    w->WriteFloat64("/diagnostics/gait_share", share, n5),
-                    w->SetAttribute("/", "format", std::string("mocapforge-labels")),
-                    w->SetAttribute("/", "labels_hash", hash),
-                    w->SetAttribute("/", "gait_source", s.gait_source),
-                    w->SetAttribute("/", "phase_source", s.phase_source),
-                    w->SetAttribute("/", "contact_order", std::string("left_heel,left_toe,right_heel,right_toe")),
-                    w->SetAttribute("/", "gait_order", std::string("stand,walk,jog,jump,crouch"))}) {
-    if (!st.ok()) return st;
-  }
-  return w->Commit();
-}
-
 // The summary of an up-to-date labels file, or false when it is missing or stale.
-bool FreshSummary(const std::string& path, const std::string& hash, LabelledClip* s) {
-  std::unique_ptr<formats::H5Reader> r;
-  if (!formats::H5Reader::Open(path, &r).ok()) return false;
-  std::string stored;
-  if (!r->GetAttribute("/", "labels_hash", &stored).ok() || stored != hash) return false;
-  std::vector<double> duty, planted, share;
-  std::vector<std::int32_t> lifted;
-  std::vector<std::uint64_t> dims;
-  if (!r->ReadFloat64("/diagnostics/duty_factor", &duty, &dims).ok() || duty.size() != 4 ||
-      !r->ReadFloat64("/diagnostics/planted_clearance_m", &planted, &dims).ok() || planted.size() != 4 ||
-      !r->ReadFloat64("/diagnostics/gait_share", &share, &dims).ok() || share.size() != 5 ||
-      !r->ReadInt32("/diagnostics/slow_but_lifted_frames", &lifted, &dims).ok() || lifted.size() != 4 ||
-      !r->GetAttribute("/", "gait_source", &s->gait_source).ok() ||
-      !r->GetAttribute("/", "phase_source", &s->phase_source).ok() ||
-      !r->Shape("/contacts", &dims).ok() || dims.size() != 2) {
-    return false;
-  }
-  std::copy(duty.begin(), duty.end(), s->duty_factor.begin());
-  std::copy(planted.begin(), planted.end(), s->planted_clearance_m.begin());
-  std::copy(share.begin(), share.end(), s->gait_share.begin());
-  std::copy(lifted.begin(), lifted.end(), s->slow_but_lifted_frames.begin());
-  s->frames = static_cast<int>(dims[0]);
-  s->ok = true;
-  s->up_to_date = true;
+bool FreshSummary(const std::string& path, const std::string& hash, LabelledClip* out) {
+  if (!ReadLabelsSummary(path, hash, out)) return false;
+  out->ok = true;
+  out->up_to_date = true;
   return true;
 }
 
 }  // namespace
 
-formats::LabelsConfig EffectiveLabels(const formats::LabelsConfig& labels,
-                                      const ContactOverrides& overrides) {
-  formats::LabelsConfig out = labels;
-  if (overrides.velocity_mps) {
-    out.contact_velocity_mps = *overrides.velocity_mps;
-    out.contact_velocity_toe_mps = std::nullopt;
+namespace {
+
+// One clip: its labels up to date, or computed and written, or skipped.
+LabelledClip LabelOne(const formats::Config& config, const RunOptions& options, const LabelOptions& labels,
+                      const IngestedClip& c) {
+  LabelledClip out;
+  out.id = c.id;
+  out.source = c.source;
+  const std::string clip_path = ClipPath(config.output.work, c.id);
+  const std::string path = LabelsPath(config.output.work, c.id);
+  ClipInputs in;
+  in.gait_file = ReadAnnotation(c.source, ".gait");
+  in.labels_csv = ReadAnnotation(c.source, ".labels.csv");
+  in.phase_file = ReadAnnotation(c.source, ".phase");
+  in.override_entry = MatchOverride(labels, c.source);
+
+  CanonicalClip clip;
+  bool fresh = false;
+  std::string hash;
+  ClipLabels old;
+  bool have_old = false;
+  const Status read_status = Serialised([&] {
+    // The hash needs the clip's attributes only; the motion is read when there is work.
+    Status s = ReadClipHeader(clip_path, &clip);
+    if (!s.ok()) return s;
+    hash = LabelsHashOf(clip, labels, in);
+    fresh = !options.force && FreshSummary(path, hash, &out);
+    if (fresh) return s;
+    have_old = ReadLabels(path, &old).ok();
+    return ReadClip(clip_path, &clip);
+  });
+  if (!read_status.ok()) {
+    out.reason = read_status.message();
+    return out;
   }
-  if (overrides.height_m) {
-    out.contact_height_m = *overrides.height_m;
-    out.contact_height_toe_m = std::nullopt;
+  if (fresh) return out;
+  Computed computed = Compute(clip, labels, in);
+  if (!computed.error.empty()) {
+    out.reason = computed.error;
+    return out;
   }
-  if (overrides.min_duration_s) {
-    out.min_contact_s = *overrides.min_duration_s;
-    out.min_gap_s = *overrides.min_duration_s;
+  static_cast<LabelsSummary&>(out) = computed.summary;
+  out.ok = true;
+  if (have_old && old.frames == computed.labels.frames) {
+    int changed = 0;
+    for (std::size_t k = 0; k < old.contacts.size(); ++k) changed += old.contacts[k] != computed.labels.contacts[k];
+    out.contact_frames_changed = changed;
+  }
+  const Status write_status = Serialised([&] { return WriteLabels(path, hash, computed.labels, out); });
+  if (!write_status.ok()) {
+    out.ok = false;
+    out.reason = write_status.message();
   }
   return out;
 }
 
-std::string LabelsPath(const std::string& work_dir, const std::string& id) {
-  return work_dir + "/clips/" + id + ".labels.h5";
+nlohmann::json ReportFields(const LabelledClip& c) {
+  if (!c.ok) return nlohmann::json::object();
+  return {{"frames", c.frames},
+          {"duty_factor", {{"left_heel", c.duty_factor[0]}, {"left_toe", c.duty_factor[1]},
+                           {"right_heel", c.duty_factor[2]}, {"right_toe", c.duty_factor[3]}}},
+          {"planted_clearance_m", c.planted_clearance_m},
+          {"velocity_only_extra_frames", c.slow_but_lifted_frames},
+          {"gait_share", {{"stand", c.gait_share[0]}, {"walk", c.gait_share[1]}, {"jog", c.gait_share[2]},
+                          {"jump", c.gait_share[3]}, {"crouch", c.gait_share[4]}}},
+          {"gait_source", c.gait_source},
+          {"phase_source", c.phase_source},
+          {"up_to_date", c.up_to_date}};
 }
 
-Status ReadLabels(const std::string& path, ClipLabels* labels) {
-  std::unique_ptr<formats::H5Reader> r;
-  if (Status s = formats::H5Reader::Open(path, &r); !s.ok()) return s;
-  std::vector<std::uint64_t> dims;
-  if (Status s = r->ReadFloat32("/contacts", &labels->contacts, &dims); !s.ok()) return s;
-  if (dims.size() != 2 || dims[1] != 4) {
-    return Status::Error(ErrorKind::kBadInput, path + ": /contacts has the wrong shape");
+// The ok clips of `clips`, in order.
+template <class Clip>
+std::vector<const Clip*> OkClips(const std::vector<Clip>& clips) {
+  std::vector<const Clip*> ok;
+  for (const Clip& c : clips) {
+    if (c.ok) ok.push_back(&c);
   }
-  labels->frames = static_cast<int>(dims[0]);
-  for (Status s : {r->ReadFloat32("/gait", &labels->gait, &dims), r->ReadFloat64("/phase", &labels->phase, &dims),
-                   r->ReadFloat64("/dphase", &labels->dphase, &dims)}) {
-    if (!s.ok()) return s;
-  }
-  const std::size_t f = static_cast<std::size_t>(labels->frames);
-  if (labels->gait.size() != f * 5 || labels->phase.size() != f || labels->dphase.size() != f) {
-    return Status::Error(ErrorKind::kBadInput, path + ": label datasets disagree on frames");
-  }
-  return Status::Ok();
+  return ok;
 }
+
+}  // namespace
 
 Status RunLabel(const formats::Config& config, const RunOptions& options,
                 const std::vector<IngestedClip>& ingested, const ContactOverrides& overrides,
                 LabelResult* result) {
   const auto start = std::chrono::steady_clock::now();
   *result = LabelResult{};
-  const formats::LabelsConfig labels = EffectiveLabels(config.labels, overrides);
-  std::vector<const IngestedClip*> todo;
-  for (const IngestedClip& c : ingested) {
-    if (c.ok) todo.push_back(&c);
-  }
-  const int n = static_cast<int>(todo.size());
-  std::vector<LabelledClip> outcomes(static_cast<std::size_t>(n));
-  if (options.threads > 0) omp_set_num_threads(options.threads);
-
-  {  // the progress display ends with the loop, before the skip lines below
-  const ProgressScope progress(options.progress, "label", n);
-#pragma omp parallel for schedule(dynamic, 1)
-  for (int i = 0; i < n; ++i) {
-    const ProgressTick tick(progress);
-    const IngestedClip& c = *todo[static_cast<std::size_t>(i)];
-    LabelledClip& out = outcomes[static_cast<std::size_t>(i)];
-    out.id = c.id;
-    out.source = c.source;
-    const std::string clip_path = ClipPath(config.output.work, c.id);
-    const std::string path = LabelsPath(config.output.work, c.id);
-    ClipInputs in;
-    in.gait_file = ReadAnnotation(c.source, ".gait");
-    in.labels_csv = ReadAnnotation(c.source, ".labels.csv");
-    in.phase_file = ReadAnnotation(c.source, ".phase");
-    in.override_entry = MatchOverride(labels, c.source);
-
-    CanonicalClip clip;
-    Status read_status;
-    bool fresh = false;
-    std::string hash;
-    ClipLabels old;
-    bool have_old = false;
-#pragma omp critical(hdf5)
-    {
-      // The hash needs the clip's attributes only; the motion is read when there is work.
-      read_status = ReadClipHeader(clip_path, &clip);
-      if (read_status.ok()) {
-        hash = LabelsHash(clip, labels, in);
-        fresh = !options.force && FreshSummary(path, hash, &out);
-        if (!fresh) {
-          have_old = ReadLabels(path, &old).ok();
-          read_status = ReadClip(clip_path, &clip);
-        }
-      }
-    }
-    if (!read_status.ok()) {
-      out.reason = read_status.message();
-      continue;
-    }
-    if (fresh) continue;
-    Computed computed = Compute(clip, labels, in);
-    if (!computed.error.empty()) {
-      out.reason = computed.error;
-      continue;
-    }
-    const std::string id = out.id, source = out.source;
-    out = computed.summary;
-    out.id = id;
-    out.source = source;
-    if (have_old && old.frames == computed.labels.frames) {
-      int changed = 0;
-      for (std::size_t k = 0; k < old.contacts.size(); ++k) changed += old.contacts[k] != computed.labels.contacts[k];
-      out.contact_frames_changed = changed;
-    }
-    Status write_status;
-#pragma omp critical(hdf5)
-    write_status = WriteLabels(path, hash, computed.labels, out);
-    if (!write_status.ok()) {
-      out.ok = false;
-      out.reason = write_status.message();
-    }
-  }
-  }
-
-  std::vector<ClipReport> report;
-  for (LabelledClip& c : outcomes) {
-    if (!c.ok) {
-      ++result->skipped;
-      if (!options.quiet) std::fprintf(stderr, "mocapforge: skipped %s: %s\n", c.id.c_str(), c.reason.c_str());
-    } else if (c.up_to_date) {
-      ++result->up_to_date;
-    } else {
-      ++result->written;
-    }
-    ClipReport r{c.id, c.source, c.ok, c.reason, nlohmann::json::object()};
-    if (c.ok) {
-      r.fields = {{"frames", c.frames},
-                  {"duty_factor", {{"left_heel", c.duty_factor[0]}, {"left_toe", c.duty_factor[1]},
-                                   {"right_heel", c.duty_factor[2]}, {"right_toe", c.duty_factor[3]}}},
-                  {"planted_clearance_m", c.planted_clearance_m},
-                  {"velocity_only_extra_frames", c.slow_but_lifted_frames},
-                  {"gait_share", {{"stand", c.gait_share[0]}, {"walk", c.gait_share[1]}, {"jog", c.gait_share[2]},
-                                  {"jump", c.gait_share[3]}, {"crouch", c.gait_share[4]}}},
-                  {"gait_source", c.gait_source},
-                  {"phase_source", c.phase_source},
-                  {"up_to_date", c.up_to_date}};
-    }
-    report.push_back(std::move(r));
-    result->clips.push_back(std::move(c));
-  }
-  result->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  const nlohmann::json summary = {{"clips", result->clips.size()}, {"written", result->written},
-                                  {"up_to_date", result->up_to_date}, {"skipped", result->skipped},
-                                  {"seconds", result->seconds},
-                                  {"contact_velocity_mps", labels.contact_velocity_mps},
-                                  {"contact_height_m", labels.contact_height_m},
-                                  {"contact_velocity_toe_mps", labels.toe_velocity_mps()},
-                                  {"contact_height_toe_m", labels.toe_height_m()},
-                                  {"min_contact_s", labels.min_contact_s},
-                                  {"min_gap_s", labels.min_gap_s}};
-  if (Status s = MergeReport(WorkReportPath(config, options), "labels", summary, report, false); !s.ok()) {
-    return s;
-  }
-  if (options.strict && result->skipped > 0) {
-    for (const LabelledClip& c : result->clips) {
-      if (!c.ok) return Status::Error(ErrorKind::kBadInput, c.reason);
-    }
-  }
-  return Status::Ok();
+  const LabelOptions labels = StageOptionsFor(config, overrides).label;
+  const std::vector<const IngestedClip*> todo = OkClips(ingested);
+  std::vector<LabelledClip> outcomes;
+  const Status s = ForEachClip<LabelledClip>(
+      options, {"label"}, static_cast<int>(todo.size()),
+      [&](int i, int, std::vector<LabelledClip>* out) {
+        out->push_back(LabelOne(config, options, labels, *todo[static_cast<std::size_t>(i)]));
+        return Status::Ok();
+      },
+      &outcomes);
+  if (!s.ok()) return s;
+  const features::ContactOptions& c = labels.contacts;
+  const nlohmann::json extra = {{"contact_velocity_mps", c.heel.velocity_mps},
+                                {"contact_height_m", c.heel.height_m},
+                                {"contact_velocity_toe_mps", c.toe.velocity_mps},
+                                {"contact_height_toe_m", c.toe.height_m},
+                                {"min_contact_s", c.min_contact_s},
+                                {"min_gap_s", c.min_gap_s}};
+  return FinishClipStage(options, {WorkReportPath(config, options), "labels", false}, std::move(outcomes),
+                         ReportFields, extra, start, result);
 }
 
 double MeanPhaseDifference(std::span<const double> a, std::span<const double> b) {
@@ -501,18 +356,13 @@ double MeanPhaseDifference(std::span<const double> a, std::span<const double> b)
 Status EvaluateLabels(const formats::Config& config, const RunOptions& options,
                       const std::vector<IngestedClip>& ingested, LabelEvaluation* result) {
   *result = LabelEvaluation{};
-  std::vector<const IngestedClip*> todo;
-  for (const IngestedClip& c : ingested) {
-    if (c.ok) todo.push_back(&c);
-  }
+  const LabelOptions label_options = StageOptionsFor(config).label;
+  const std::vector<const IngestedClip*> todo = OkClips(ingested);
   const int n = static_cast<int>(todo.size());
   result->clips.resize(static_cast<std::size_t>(n));
   // Per clip, the compared rows, concatenated afterwards in clip order for the totals.
   std::vector<std::vector<float>> predicted(static_cast<std::size_t>(n)), reference(static_cast<std::size_t>(n));
-  if (options.threads > 0) omp_set_num_threads(options.threads);
-
-#pragma omp parallel for schedule(dynamic, 1)
-  for (int i = 0; i < n; ++i) {
+  RunClipLoop(options, {"label --eval"}, n, [&](int i, int) {
     const IngestedClip& c = *todo[static_cast<std::size_t>(i)];
     ClipEvaluation& e = result->clips[static_cast<std::size_t>(i)];
     e.id = c.id;
@@ -528,33 +378,31 @@ Status EvaluateLabels(const formats::Config& config, const RunOptions& options,
     e.phase_reference = phase_file.present;
     if (!e.annotated()) {
       e.ok = true;
-      continue;
+      return;
     }
     CanonicalClip clip;
-    Status read_status;
-#pragma omp critical(hdf5)
-    read_status = ReadClip(ClipPath(config.output.work, c.id), &clip);
+    const Status read_status = Serialised([&] { return ReadClip(ClipPath(config.output.work, c.id), &clip); });
     if (!read_status.ok()) {
       e.reason = read_status.message();
-      continue;
+      return;
     }
     const int frames = clip.frames();
     e.frames = frames;
-    const Automatic automatic = ComputeAutomatic(clip, config.labels);
+    const Automatic automatic = ComputeAutomatic(clip, label_options);
 
     std::vector<float>& pred = predicted[static_cast<std::size_t>(i)];
     std::vector<float>& ref = reference[static_cast<std::size_t>(i)];
     if (gait_file.present) {
       if (Status st = GaitFromFile(clip, gait_file, &ref); !st.ok()) {
         e.reason = st.message();
-        continue;
+        return;
       }
       pred = automatic.gait;
     } else if (labels_csv.present) {
       std::vector<formats::GaitInterval> intervals;
       if (Status st = IntervalsFromFile(clip, labels_csv, &intervals); !st.ok()) {
         e.reason = st.message();
-        continue;
+        return;
       }
       // Only the frames an interval covers (the rule of features::GaitFromIntervals).
       std::vector<float> labelled;
@@ -566,7 +414,7 @@ Status EvaluateLabels(const formats::Config& config, const RunOptions& options,
         for (const formats::GaitInterval& iv : intervals) {
           covered = covered || (t >= iv.start_s - kSlack && t < iv.end_s - kSlack);
         }
-        if (!covered) continue;
+        if (!covered) return;
         const std::size_t row = static_cast<std::size_t>(f) * 5;
         pred.insert(pred.end(), automatic.gait.begin() + static_cast<std::ptrdiff_t>(row),
                     automatic.gait.begin() + static_cast<std::ptrdiff_t>(row + 5));
@@ -583,14 +431,14 @@ Status EvaluateLabels(const formats::Config& config, const RunOptions& options,
         e.reason = st.message();
         pred.clear();
         ref.clear();
-        continue;
+        return;
       }
       features::PhaseFromContacts(automatic.contacts, frames, clip.fps, features::PhaseOptions{}, &phase, &dphase);
       e.phase_frames = frames;
       e.phase_mean_abs_diff_cycles = MeanPhaseDifference(phase, ref_phase);
     }
     e.ok = true;
-  }
+  });
 
   std::vector<float> all_pred, all_ref;
   double phase_sum = 0.0;

@@ -1,7 +1,5 @@
 #include "pipeline/terrain_stage.h"
 
-#include <omp.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -19,11 +17,12 @@
 #include "formats/heightmap.h"
 #include "formats/obj_mesh.h"
 #include "formats/sha256.h"
-#include "pipeline/clip_store.h"
-#include "pipeline/features_stage.h"
+#include "pipeline/clip_files.h"
+#include "pipeline/clip_loop.h"
 #include "pipeline/inputs.h"
 #include "terrain/raycaster.h"
 #include "pipeline/report.h"
+#include "pipeline/stage_options.h"
 #include "terrain/terrain_fitter.h"
 
 namespace mocapforge::pipeline {
@@ -32,8 +31,6 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-// Bumped whenever the terrain computed from the same inputs changes.
-constexpr const char* kTerrainAlgorithm = "terrain-1";
 // Foot points are taken every kFitStride-th frame for the fit (30 per second at 60 fps: a
 // planted foot gives the same point for many frames); every frame for the diagnostics.
 constexpr int kFitStride = 2;
@@ -65,33 +62,10 @@ struct Terrain {
   std::string key;  // hash of everything the terrain of a clip depends on besides the clip
 };
 
-std::string Hex(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%a", v);
-  return buf;
-}
-
-std::string BaseKey(const formats::Config& config) {
-  const formats::TerrainConfig& t = config.terrain;
-  const features::RowOptions ro = RowOptionsFor(config);
-  std::string key = kTerrainAlgorithm;
-  key += "\nmode=" + std::string(formats::ToString(t.mode));
-  key += "\nlayout=" + std::string(formats::ToString(ro.layout)) + " past=";
-  for (int k : ro.past_frames) key += std::to_string(k) + ",";
-  key += " sigma=" + Hex(ro.facing_sigma_s);
-  if (t.mode == formats::TerrainMode::kFit) {
-    key += "\nvariants=" + std::to_string(t.variants) + " patches=" + std::to_string(t.patch_count) +
-           " size=" + Hex(t.patch_size_m) + " seed=" + std::to_string(t.seed) +
-           " flat=" + Hex(t.flat_threshold_m) + " cell=" + Hex(t.cell_m) + " scale=" + Hex(t.height_scale) +
-           " generated=" + std::to_string(t.generated);
-  }
-  return key;
-}
-
 // The source files of [terrain].sources, in a stable order.
-Status SourceFiles(const formats::Config& config, std::vector<std::string>* files) {
+Status SourceFiles(const TerrainOptions& t, std::vector<std::string>* files) {
   files->clear();
-  for (const std::string& pattern : config.terrain.sources) {
+  for (const std::string& pattern : t.sources) {
     std::vector<std::string> matched = ExpandGlob(pattern);
     if (matched.empty()) {
       return Status::Error(ErrorKind::kConfig, "terrain.sources: no file matches " + pattern);
@@ -108,30 +82,20 @@ bool EndsWith(const std::string& s, std::string_view suffix) {
 }
 
 // Writes the generated maps to WORK/terrain/generated/ unless they are there for this key.
-Status WriteGenerated(const std::string& dir, const std::string& key,
-                      const std::vector<formats::Heightmap>& maps, std::vector<std::string>* names) {
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec) return Status::Error(ErrorKind::kIo, dir + ": cannot create directory: " + ec.message());
-  for (std::size_t i = 0; i < maps.size(); ++i) {
-    char name[64];
-    std::snprintf(name, sizeof name, "map_%03zu_%s.txt", i,
-                  std::string(terrain::TerrainKindName(
-                                  static_cast<terrain::TerrainKind>(i % terrain::kTerrainKindCount)))
-                      .c_str());
-    names->push_back(dir + "/" + name);
-  }
+Status WriteGenerated(const std::string& dir, const std::string& key, const TerrainOptions& t,
+                      std::vector<std::string>* names) {
+  for (int i = 0; i < t.generated; ++i) names->push_back(terrain::TerrainSetPath(dir, i));
   std::string stored;
   if (formats::ReadFileInto(dir + "/KEY", &stored).ok() && stored == key) return Status::Ok();
-  for (std::size_t i = 0; i < maps.size(); ++i) {
-    if (Status s = formats::WriteFileAtomic((*names)[i], formats::WriteTextGrid(maps[i])); !s.ok()) return s;
+  if (Status s = terrain::WriteTerrainSet(dir, t.seed, t.generated, kGeneratedCells, kGeneratedCellM); !s.ok()) {
+    return s;
   }
   return formats::WriteFileAtomic(dir + "/KEY", key);
 }
 
 // The patch database: WORK/terrain/patches.h5, sampled unless it is there for this key.
 Status PatchDatabase(const std::string& path, const std::string& key,
-                     std::span<const terrain::SourceExtent> extents, const formats::TerrainConfig& t,
+                     std::span<const terrain::SourceExtent> extents, const TerrainOptions& t,
                      std::vector<terrain::Placement>* out) {
   {
     std::unique_ptr<formats::H5Reader> r;
@@ -169,14 +133,13 @@ Status PatchDatabase(const std::string& path, const std::string& key,
 }
 
 // The names and checksums of the sources go into the key; nothing is loaded yet.
-Status TerrainKey(const formats::Config& config, Terrain* terrain, std::vector<std::string>* files) {
-  terrain->key = BaseKey(config);
-  if (config.terrain.mode != formats::TerrainMode::kFit) return Status::Ok();
-  if (Status s = SourceFiles(config, files); !s.ok()) return s;
+Status TerrainKey(const TerrainOptions& t, Terrain* terrain, std::vector<std::string>* files) {
+  terrain->key = TerrainBaseKey(t);
+  if (t.mode != formats::TerrainMode::kFit) return Status::Ok();
+  if (Status s = SourceFiles(t, files); !s.ok()) return s;
   std::string sources_key;
   if (files->empty()) {
-    sources_key = "generated seed=" + std::to_string(config.terrain.seed) +
-                  " count=" + std::to_string(config.terrain.generated);
+    sources_key = "generated seed=" + std::to_string(t.seed) + " count=" + std::to_string(t.generated);
   }
   for (const std::string& file : *files) {
     std::string sha;
@@ -188,9 +151,9 @@ Status TerrainKey(const formats::Config& config, Terrain* terrain, std::vector<s
 }
 
 // Loads (or generates) the sources, builds their scenes and the patch database.
-Status LoadTerrain(const formats::Config& config, const std::vector<std::string>& files, Terrain* terrain) {
-  const formats::TerrainConfig& t = config.terrain;
-  const std::string dir = config.output.work + "/terrain";
+Status LoadTerrain(const std::string& work_dir, const TerrainOptions& t, const std::vector<std::string>& files,
+                   Terrain* terrain) {
+  const std::string dir = work_dir + "/terrain";
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) return Status::Error(ErrorKind::kIo, dir + ": cannot create directory: " + ec.message());
@@ -198,7 +161,7 @@ Status LoadTerrain(const formats::Config& config, const std::vector<std::string>
   if (files.empty()) {
     const std::vector<formats::Heightmap> maps =
         terrain::GenerateTerrainSet(t.seed, t.generated, kGeneratedCells, kGeneratedCellM);
-    if (Status s = WriteGenerated(dir + "/generated", terrain->key, maps, &terrain->names); !s.ok()) return s;
+    if (Status s = WriteGenerated(dir + "/generated", terrain->key, t, &terrain->names); !s.ok()) return s;
     for (std::size_t i = 0; i < maps.size(); ++i) {
       if (Status s = rc.AddHeightmap(maps[i], terrain->names[i]); !s.ok()) return s;
     }
@@ -307,9 +270,9 @@ struct ClipInputsForTerrain {
 
 class ClipFitter {
  public:
-  ClipFitter(const formats::Config& config, const Terrain& terrain, const ClipInputsForTerrain& in)
-      : config_(config), terrain_(terrain), clip_(*in.clip), labels_(*in.labels), labelled_(*in.labelled),
-        row_options_(RowOptionsFor(config)), fit_(config.terrain.mode == formats::TerrainMode::kFit) {}
+  ClipFitter(const TerrainOptions& options, const Terrain& terrain, const ClipInputsForTerrain& in)
+      : options_(options), terrain_(terrain), clip_(*in.clip), labels_(*in.labels), labelled_(*in.labelled),
+        row_options_(options.Rows()), fit_(options.mode == formats::TerrainMode::kFit) {}
 
   Status Run(int threads, ClipTerrain* out, TerrainedClip* summary);
 
@@ -318,7 +281,7 @@ class ClipFitter {
   void FitOne(SegmentWork* w, int fit_threads) const;
   void BuildMap(const std::vector<SegmentWork>& work, ClipTerrain* out, terrain::QueryStats* stats) const;
 
-  const formats::Config& config_;
+  const TerrainOptions& options_;
   const Terrain& terrain_;
   const CanonicalClip& clip_;
   const ClipLabels& labels_;
@@ -364,8 +327,8 @@ void ClipFitter::FitOne(SegmentWork* w, int fit_threads) const {
                                   kFitStride, &fit_feet);
   if (fit_) {
     terrain::FitOptions fo;
-    fo.k = config_.terrain.variants;
-    fo.flat_threshold_m = config_.terrain.flat_threshold_m;
+    fo.k = options_.variants;
+    fo.flat_threshold_m = options_.flat_threshold_m;
     terrain::FitRunOptions run;
     run.threads = fit_threads;
     w->status = terrain::FitSegment(terrain_.raycaster, terrain_.placements, fit_feet, fo, &w->fit, run);
@@ -562,85 +525,10 @@ Status ClipFitter::Run(int threads, ClipTerrain* out, TerrainedClip* summary) {
   return Status::Ok();
 }
 
-std::string TerrainHash(const Terrain& terrain, const CanonicalClip& clip, const std::string& labels_hash) {
-  std::string key = terrain.key;
-  key += "\nclip=" + clip.source_sha256 + "/" + clip.settings_hash + (clip.mirrored ? "/m" : "");
-  key += "\nlabels=" + labels_hash;
-  return formats::Sha256Hex(key);
-}
-
-std::string LabelsHashOf(const std::string& path) {
-  std::unique_ptr<formats::H5Reader> r;
-  std::string hash;
-  if (formats::H5Reader::Open(path, &r).ok()) (void)r->GetAttribute("/", "labels_hash", &hash);
-  return hash;
-}
-
-Status WriteTerrain(const std::string& path, const std::string& hash, const ClipTerrain& t, const TerrainedClip& s) {
-  std::unique_ptr<formats::H5Writer> w;
-  if (Status st = formats::H5Writer::Create(path, &w); !st.ok()) return st;
-  const std::uint64_t S = t.segments.size(), V = static_cast<std::uint64_t>(t.variants),
-                      F = static_cast<std::uint64_t>(t.frames);
-  std::vector<std::int32_t> segs;
-  std::vector<double> windows, info;
-  for (std::size_t k = 0; k < t.segments.size(); ++k) {
-    const ClipTerrain::Segment& g = t.segments[k];
-    segs.insert(segs.end(), {g.row_begin, g.row_end, g.window_begin, g.window_end, g.variants, g.flat ? 1 : 0});
-    windows.insert(windows.end(), t.window_heights[k].begin(), t.window_heights[k].end());
-    for (std::uint64_t v = 0; v < V; ++v) {
-      if (v < t.variant_info[k].size()) {
-        const ClipTerrain::VariantInfo& i = t.variant_info[k][v];
-        info.insert(info.end(), {static_cast<double>(i.source), i.x, i.z, i.yaw, i.offset_y, i.score, i.contact_error_m, i.penetration_m});
-      } else {
-        info.insert(info.end(), 8, std::numeric_limits<double>::quiet_NaN());
-      }
-    }
-  }
-  const std::uint64_t sd[] = {S, 6}, wd[] = {windows.size()}, id[] = {S, V, 8}, rd[] = {V, F, 3}, fd[] = {V, F, 4},
-                      md[] = {V, static_cast<std::uint64_t>(t.map_depth), static_cast<std::uint64_t>(t.map_width)};
-  const std::int32_t variants[] = {t.variants};
-  for (Status st : {w->WriteInt32("/segments", segs, sd), w->WriteFloat64("/window_heights", windows, wd),
-                    w->WriteFloat64("/variants", info, id), w->WriteFloat64("/root_heights", t.root_heights, rd),
-                    w->WriteFloat64("/feet_heights", t.feet_heights, fd), w->WriteFloat32("/map", t.map_heights, md),
-                    w->SetAttribute("/map", "origin_x", t.map_origin_x), w->SetAttribute("/map", "origin_z", t.map_origin_z),
-                    w->SetAttribute("/map", "cell_m", t.map_cell_m),
-                    w->SetAttribute("/", "format", std::string("mocapforge-terrain")),
-                    w->SetAttribute("/", "terrain_hash", hash), w->SetAttribute("/", "mode", t.mode),
-                    w->SetAttribute("/", "variants", std::span<const std::int32_t>(variants, 1)),
-                    w->SetAttribute("/", "sources", t.source_names.empty() ? std::vector<std::string>{""} : t.source_names),
-                    w->SetAttribute("/", "contact_residual_before_max_m", s.contact_residual_before_max_m),
-                    w->SetAttribute("/", "contact_residual_max_m", s.contact_residual_max_m),
-                    w->SetAttribute("/", "penetration_max_m", s.penetration_max_m),
-                    w->SetAttribute("/", "ray_retries", static_cast<double>(s.ray_retries)),
-                    w->SetAttribute("/", "rays", static_cast<double>(s.rays)),
-                    w->SetAttribute("/", "flat_segments", static_cast<double>(s.flat_segments))}) {
-    if (!st.ok()) return st;
-  }
-  return w->Commit();
-}
 
 // The summary stored in an up-to-date file.
 bool FreshTerrain(const std::string& path, const std::string& hash, TerrainedClip* out) {
-  std::unique_ptr<formats::H5Reader> r;
-  if (!formats::H5Reader::Open(path, &r).ok()) return false;
-  std::string stored;
-  std::vector<std::int32_t> variants;
-  std::vector<std::uint64_t> dims;
-  double retries = 0, rays = 0, flat = 0;
-  if (!r->GetAttribute("/", "terrain_hash", &stored).ok() || stored != hash ||
-      !r->GetAttribute("/", "variants", &variants).ok() || variants.size() != 1 || !r->Shape("/segments", &dims).ok() ||
-      dims.size() != 2 || !r->GetAttribute("/", "contact_residual_before_max_m", &out->contact_residual_before_max_m).ok() ||
-      !r->GetAttribute("/", "contact_residual_max_m", &out->contact_residual_max_m).ok() ||
-      !r->GetAttribute("/", "penetration_max_m", &out->penetration_max_m).ok() ||
-      !r->GetAttribute("/", "ray_retries", &retries).ok() || !r->GetAttribute("/", "rays", &rays).ok() ||
-      !r->GetAttribute("/", "flat_segments", &flat).ok()) {
-    return false;
-  }
-  out->variants = variants[0];
-  out->segments = static_cast<int>(dims[0]);
-  out->ray_retries = static_cast<long long>(retries);
-  out->rays = static_cast<long long>(rays);
-  out->flat_segments = static_cast<int>(flat);
+  if (!ReadTerrainSummary(path, hash, out)) return false;
   out->ok = true;
   out->up_to_date = true;
   return true;
@@ -648,64 +536,75 @@ bool FreshTerrain(const std::string& path, const std::string& hash, TerrainedCli
 
 }  // namespace
 
-std::string TerrainPath(const std::string& work_dir, const std::string& id) {
-  return work_dir + "/clips/" + id + ".terrain.h5";
-}
+namespace {
 
-Status ReadClipTerrain(const std::string& path, ClipTerrain* t) {
-  *t = ClipTerrain{};
-  std::unique_ptr<formats::H5Reader> r;
-  if (Status s = formats::H5Reader::Open(path, &r); !s.ok()) return s;
-  std::vector<std::int32_t> segs, variants;
-  std::vector<double> windows, info;
-  std::vector<std::uint64_t> sd, wd, id, rd, fd, md;
-  for (Status s : {r->ReadInt32("/segments", &segs, &sd), r->ReadFloat64("/window_heights", &windows, &wd),
-                   r->ReadFloat64("/variants", &info, &id), r->ReadFloat64("/root_heights", &t->root_heights, &rd),
-                   r->ReadFloat64("/feet_heights", &t->feet_heights, &fd), r->ReadFloat32("/map", &t->map_heights, &md),
-                   r->GetAttribute("/map", "origin_x", &t->map_origin_x), r->GetAttribute("/map", "origin_z", &t->map_origin_z),
-                   r->GetAttribute("/map", "cell_m", &t->map_cell_m), r->GetAttribute("/", "mode", &t->mode),
-                   r->GetAttribute("/", "variants", &variants), r->GetAttribute("/", "sources", &t->source_names)}) {
-    if (!s.ok()) return s;
+// The sources are loaded, and their scenes and the patch database built, when the first clip
+// that is not up to date needs them: when every clip is up to date, never.
+struct LazyTerrain {
+  Terrain terrain;
+  std::vector<std::string> files;
+  bool prepared = false;
+  double setup_seconds = 0.0;
+};
+
+// One clip: its terrain up to date, or fitted and written, or skipped. A non-ok Status fails
+// the run (the sources cannot be loaded, or an internal error).
+Status TerrainOne(const formats::Config& config, const TerrainOptions& terrain_options, const RunOptions& options,
+                  int threads, const LabelledClip& c, LazyTerrain* lazy, TerrainedClip* out) {
+  out->id = c.id;
+  out->source = c.source;
+  const auto clip_start = Clock::now();
+  CanonicalClip clip;
+  ClipLabels labels;
+  const std::string& work = config.output.work;
+  Status st = ReadClip(ClipPath(work, c.id), &clip);
+  if (st.ok()) st = ReadLabels(LabelsPath(work, c.id), &labels);
+  if (st.ok() && labels.frames != clip.frames()) {
+    st = Status::Error(ErrorKind::kBadInput, c.id + ": labels and clip disagree on frames (rerun with --force)");
   }
-  const auto bad = [&](const std::string& what) { return Status::Error(ErrorKind::kBadInput, path + ": " + what); };
-  if (sd.size() != 2 || sd[1] != 6 || variants.size() != 1 || rd.size() != 3 || fd.size() != 3 || md.size() != 3 ||
-      id.size() != 3 || id[0] != sd[0] || id[2] != 8) {
-    return bad("unexpected dataset shapes");
-  }
-  t->variants = variants[0];
-  t->frames = static_cast<int>(rd[1]);
-  t->map_depth = static_cast<int>(md[1]);
-  t->map_width = static_cast<int>(md[2]);
-  if (rd[0] != static_cast<std::uint64_t>(t->variants) || id[1] != rd[0] || fd[0] != rd[0] || fd[1] != rd[1] ||
-      md[0] != rd[0]) {
-    return bad("datasets disagree on variants or frames");
-  }
-  std::size_t offset = 0;
-  for (std::size_t s = 0; s < sd[0]; ++s) {
-    ClipTerrain::Segment g;
-    const std::int32_t* v = segs.data() + s * 6;
-    g.row_begin = v[0], g.row_end = v[1], g.window_begin = v[2], g.window_end = v[3], g.variants = v[4], g.flat = v[5] != 0;
-    if (g.window_begin < 0 || g.window_end > t->frames || g.window_begin > g.window_end || g.variants < 1 ||
-        g.variants > t->variants || g.row_begin < g.window_begin || g.row_end > g.window_end) {
-      return bad("segment " + std::to_string(s) + " is out of range");
+  if (st.ok()) {
+    const std::string path = TerrainPath(work, c.id);
+    const std::string hash = TerrainHash(lazy->terrain.key, {clip.source_sha256, clip.settings_hash, clip.mirrored},
+                                            ReadStageHash(LabelsPath(work, c.id), ClipFile::kLabels));
+    if (!options.force && FreshTerrain(path, hash, out)) {
+      out->id = c.id;
+      out->source = c.source;
+    } else {
+      if (!lazy->prepared) {
+        const auto setup = Clock::now();
+        if (Status s = LoadTerrain(work, terrain_options, lazy->files, &lazy->terrain); !s.ok()) return s;
+        lazy->setup_seconds = Seconds(setup);
+        lazy->prepared = true;
+      }
+      ClipTerrain t;
+      ClipFitter fitter(terrain_options, lazy->terrain, {&clip, &labels, &c});
+      st = fitter.Run(threads, &t, out);
+      if (st.ok()) st = WriteClipTerrain(path, hash, t, *out);
     }
-    const std::size_t n = static_cast<std::size_t>(g.variants) * static_cast<std::size_t>(g.window_end - g.window_begin) * 3;
-    if (offset + n > windows.size()) return bad("/window_heights is too short");
-    t->window_heights.emplace_back(windows.begin() + static_cast<std::ptrdiff_t>(offset),
-                                   windows.begin() + static_cast<std::ptrdiff_t>(offset + n));
-    offset += n;
-    std::vector<ClipTerrain::VariantInfo> vi;
-    for (int k = 0; k < g.variants; ++k) {
-      const double* x = info.data() + (s * static_cast<std::size_t>(t->variants) + static_cast<std::size_t>(k)) * 8;
-      vi.push_back({static_cast<int>(x[0]), x[1], x[2], x[3], x[4], x[5], x[6], x[7]});
-    }
-    t->variant_info.push_back(std::move(vi));
-    t->segments.push_back(g);
   }
-  if (offset != windows.size()) return bad("/window_heights has extra values");
-  if (t->source_names.size() == 1 && t->source_names[0].empty()) t->source_names.clear();
+  if (!st.ok()) {
+    if (st.kind() == ErrorKind::kInternal) return st;
+    out->ok = false;
+    out->reason = st.message();
+  }
+  out->seconds = Seconds(clip_start);
   return Status::Ok();
 }
+
+nlohmann::json ReportFields(const TerrainedClip& c) {
+  if (!c.ok) return nlohmann::json::object();
+  return {{"variants", c.variants},
+          {"segments", c.segments},
+          {"flat_segments", c.flat_segments},
+          {"contact_residual_before_max_m", c.contact_residual_before_max_m},
+          {"contact_residual_max_m", c.contact_residual_max_m},
+          {"penetration_max_m", c.penetration_max_m},
+          {"ray_retries", c.ray_retries},
+          {"rays", c.rays},
+          {"up_to_date", c.up_to_date}};
+}
+
+}  // namespace
 
 Status RunTerrain(const formats::Config& config, const RunOptions& options,
                   const std::vector<LabelledClip>& labelled, TerrainResult* result) {
@@ -716,92 +615,31 @@ Status RunTerrain(const formats::Config& config, const RunOptions& options,
     if (c.ok) todo.push_back(&c);
   }
   // The key first: when every clip is up to date, the sources are never loaded.
-  const int threads = options.threads > 0 ? options.threads : omp_get_max_threads();
-  Terrain terrain(threads);
-  std::vector<std::string> files;
-  if (Status s = TerrainKey(config, &terrain, &files); !s.ok()) return s;
-  ProgressScope progress(options.progress, "terrain", static_cast<int>(todo.size()));
-  bool prepared = false;
-  for (const LabelledClip* c : todo) {
-    TerrainedClip out;
-    out.id = c->id;
-    out.source = c->source;
-    const auto clip_start = Clock::now();
-    CanonicalClip clip;
-    ClipLabels labels;
-    Status st = ReadClip(ClipPath(config.output.work, c->id), &clip);
-    if (st.ok()) st = ReadLabels(LabelsPath(config.output.work, c->id), &labels);
-    if (st.ok() && labels.frames != clip.frames()) {
-      st = Status::Error(ErrorKind::kBadInput, c->id + ": labels and clip disagree on frames (rerun with --force)");
-    }
-    if (st.ok()) {
-      const std::string path = TerrainPath(config.output.work, c->id);
-      const std::string hash = TerrainHash(terrain, clip, LabelsHashOf(LabelsPath(config.output.work, c->id)));
-      if (!options.force && FreshTerrain(path, hash, &out)) {
-        out.id = c->id;
-        out.source = c->source;
-      } else {
-        if (!prepared) {
-          const auto setup = Clock::now();
-          if (Status s = LoadTerrain(config, files, &terrain); !s.ok()) return s;
-          result->setup_seconds = Seconds(setup);
-          prepared = true;
-        }
-        ClipTerrain t;
-        ClipFitter fitter(config, terrain, {&clip, &labels, c});
-        st = fitter.Run(threads, &t, &out);
-        if (st.ok()) st = WriteTerrain(path, hash, t, out);
-      }
-    }
-    if (!st.ok()) {
-      if (st.kind() == ErrorKind::kInternal) return st;
-      out.ok = false;
-      out.reason = st.message();
-    }
-    out.seconds = Seconds(clip_start);
-    result->clips.push_back(std::move(out));
-    progress.Advance(1);
-  }
-  result->sources = terrain.raycaster.source_count();
-  result->placements = static_cast<int>(terrain.placements.size());
-
-  std::vector<ClipReport> report;
-  for (const TerrainedClip& c : result->clips) {
-    if (!c.ok) {
-      ++result->skipped;
-      if (!options.quiet) std::fprintf(stderr, "mocapforge: skipped %s: %s\n", c.id.c_str(), c.reason.c_str());
-    } else if (c.up_to_date) {
-      ++result->up_to_date;
-    } else {
-      ++result->written;
-    }
-    ClipReport r{c.id, c.source, c.ok, c.reason, nlohmann::json::object()};
-    if (c.ok) {
-      r.fields = {{"variants", c.variants},
-                  {"segments", c.segments},
-                  {"flat_segments", c.flat_segments},
-                  {"contact_residual_before_max_m", c.contact_residual_before_max_m},
-                  {"contact_residual_max_m", c.contact_residual_max_m},
-                  {"penetration_max_m", c.penetration_max_m},
-                  {"ray_retries", c.ray_retries},
-                  {"rays", c.rays},
-                  {"up_to_date", c.up_to_date}};
-    }
-    report.push_back(std::move(r));
-  }
-  result->seconds = Seconds(start);
-  const nlohmann::json summary = {{"clips", result->clips.size()}, {"written", result->written},
-                                  {"up_to_date", result->up_to_date}, {"skipped", result->skipped},
-                                  {"mode", std::string(formats::ToString(config.terrain.mode))},
-                                  {"sources", result->sources}, {"placements", result->placements},
-                                  {"setup_seconds", result->setup_seconds}, {"seconds", result->seconds}};
-  if (Status s = MergeReport(WorkReportPath(config, options), "terrain", summary, report, false); !s.ok()) return s;
-  if (options.strict && result->skipped > 0) {
-    for (const TerrainedClip& c : result->clips) {
-      if (!c.ok) return Status::Error(ErrorKind::kBadInput, c.reason);
-    }
-  }
-  return Status::Ok();
+  const int threads = LoopThreads(options);
+  LazyTerrain lazy{Terrain(threads), {}, false, 0.0};
+  const TerrainOptions terrain_options = StageOptionsFor(config).terrain;
+  if (Status s = TerrainKey(terrain_options, &lazy.terrain, &lazy.files); !s.ok()) return s;
+  // Clips one after another: each segment fit uses every thread. HDF5 is only touched between
+  // fits, from this thread, so the reads and writes need no lock.
+  std::vector<TerrainedClip> outcomes;
+  const Status s = ForEachClip<TerrainedClip>(
+      options, {"terrain", 1, false}, static_cast<int>(todo.size()),
+      [&](int i, int, std::vector<TerrainedClip>* out) {
+        out->emplace_back();
+        return TerrainOne(config, terrain_options, options, threads, *todo[static_cast<std::size_t>(i)], &lazy,
+                          &out->back());
+      },
+      &outcomes);
+  if (!s.ok()) return s;
+  result->setup_seconds = lazy.setup_seconds;
+  result->sources = lazy.terrain.raycaster.source_count();
+  result->placements = static_cast<int>(lazy.terrain.placements.size());
+  const nlohmann::json extra = {{"mode", std::string(formats::ToString(terrain_options.mode))},
+                                {"sources", result->sources},
+                                {"placements", result->placements},
+                                {"setup_seconds", result->setup_seconds}};
+  return FinishClipStage(options, {WorkReportPath(config, options), "terrain", false}, std::move(outcomes),
+                         ReportFields, extra, start, result);
 }
 
 }  // namespace mocapforge::pipeline
