@@ -14,9 +14,7 @@
 #include "formats/h5_file.h"
 #include "inspect/render.h"
 #include "inspect/render_svg.h"
-#include "pipeline/clip_store.h"
-#include "pipeline/label.h"
-#include "pipeline/terrain_stage.h"
+#include "pipeline/clip_files.h"
 
 namespace mocapforge::inspect {
 using svg::Num;

@@ -16,8 +16,7 @@
 #include "formats/h5_file.h"
 #include "inspect/html_report.h"
 #include "inspect/view_page.h"
-#include "pipeline/clip_store.h"
-#include "pipeline/label.h"
+#include "pipeline/clip_files.h"
 
 namespace mocapforge::inspect {
 

@@ -21,7 +21,7 @@
 #include "formats/file_io.h"
 #include "formats/h5_file.h"
 #include "formats/sha256.h"
-#include "pipeline/clip_store.h"
+#include "pipeline/clip_files.h"
 #include "pipeline/dataset_files.h"
 #include "pipeline/dataset_split.h"
 #include "pipeline/inputs.h"
@@ -215,13 +215,6 @@ int RemoveLeftovers(const formats::Config& config, const RunOptions& options, co
            }
            return false;
          });
-}
-
-std::string FeaturesHashOf(const std::string& path) {
-  std::unique_ptr<formats::H5Reader> r;
-  std::string hash;
-  if (formats::H5Reader::Open(path, &r).ok()) (void)r->GetAttribute("/", "features_hash", &hash);
-  return hash;
 }
 
 // ---- the dataset ------------------------------------------------------------------------------
@@ -603,7 +596,7 @@ Status MakeClipTable(const formats::Config& config, Selected* sel, ShardPlan* pl
     sel->clips_json.push_back({{"id", static_cast<int>(k)}, {"name", c.id}, {"path", header.source},
                                {"sha256", header.source_sha256}, {"fps", header.fps}, {"frames", header.frames()},
                                {"mirrored", header.mirrored}, {"split", split}});
-    inputs_key += "\n" + c.id + "=" + FeaturesHashOf(FeaturesPath(config.output.work, c.id));
+    inputs_key += "\n" + c.id + "=" + ReadStageHash(FeaturesPath(config.output.work, c.id), ClipFile::kFeatures);
     clip_reports->push_back({c.id, c.source, true, "", {{"rows", c.rows}, {"split", split}}});
     (sel->is_val[k] ? result->val_clips : result->train_clips) += 1;
   }

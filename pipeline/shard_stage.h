@@ -19,7 +19,7 @@
 #include "pipeline/dataset_files.h"
 #include "pipeline/dataset_split.h"
 #include "pipeline/features_stage.h"
-#include "pipeline/ingest.h"
+#include "pipeline/run_options.h"
 
 namespace mocapforge::pipeline {
 

@@ -23,9 +23,8 @@
 #include "features/layout.h"
 #include "features/rows.h"
 #include "formats/config.h"
-#include "pipeline/clip_store.h"
+#include "pipeline/clip_files.h"
 #include "pipeline/inputs.h"
-#include "pipeline/label.h"
 #include "pipeline/stages.h"
 #include "tests/support/temp_dir.h"
 
