@@ -14,6 +14,7 @@ add_executable(mocapforge
   command_report.cc
   command_render.cc
   command_terrain.cc
+  command_eval.cc
   stage_log.cc
 )
 target_link_libraries(mocapforge PRIVATE mocapforge_inspect CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -34,6 +34,7 @@ void AddStatsCommand(CLI::App& root, std::vector<Command>* commands);
 void AddReportCommand(CLI::App& root, std::vector<Command>* commands);
 void AddRenderCommand(CLI::App& root, std::vector<Command>* commands);
 void AddTerrainCommand(CLI::App& root, std::vector<Command>* commands);
+void AddEvalCommand(CLI::App& root, std::vector<Command>* commands);
 
 // The options every stage command shares: -j/--threads, --force, --strict, --quiet.
 void AddRunOptions(CLI::App* app, pipeline::RunOptions* options);

@@ -63,6 +63,7 @@ int Main(int argc, char** argv) {
   AddReportCommand(app, &commands);
   AddRenderCommand(app, &commands);
   AddTerrainCommand(app, &commands);
+  AddEvalCommand(app, &commands);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

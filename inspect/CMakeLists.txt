@@ -8,6 +8,9 @@ add_library(mocapforge_inspect STATIC
   dataset_stats.cc
   html_report.cc
   render.cc
+  eval.cc
+  eval_measures.cc
+  eval_output.cc
 )
 target_link_libraries(mocapforge_inspect
   PUBLIC mocapforge_pipeline nlohmann_json::nlohmann_json

@@ -616,4 +616,10 @@ Status EvaluateLabels(const formats::Config& config, const RunOptions& options,
   return Status::Ok();
 }
 
+// ---- Exposed for `mocapforge eval` --------------------------------------------------------
+AutomaticLabels ComputeAutomaticLabels(const CanonicalClip& clip, const formats::LabelsConfig& labels) {
+  Automatic a = ComputeAutomatic(clip, labels);
+  return {std::move(a.contacts), a.diagnostics, std::move(a.gait)};
+}
+
 }  // namespace mocapforge::pipeline

@@ -10,9 +10,11 @@
 #include <string>
 #include <vector>
 
+#include "features/contacts.h"
 #include "features/gait.h"
 #include "formats/config.h"
 #include "formats/status.h"
+#include "pipeline/clip_store.h"
 #include "pipeline/ingest.h"
 
 namespace mocapforge::pipeline {
@@ -109,5 +111,16 @@ Status EvaluateLabels(const formats::Config& config, const RunOptions& options,
 // Mean over frames of the wrapped absolute difference of two phase tracks in cycles: each
 // frame's |a - b| taken modulo 1 and folded to [0, 0.5]. 0 for no frames.
 double MeanPhaseDifference(std::span<const double> a, std::span<const double> b);
+
+// ---- Exposed for `mocapforge eval` (inspect/eval.cc) --------------------------------------
+// The labels the rules give a clip without annotation files, exactly as the label stage
+// computes them: contacts with `labels`' thresholds over the clip's floor (the planted
+// clearance absorbs its height), and AutoGait with the default options on that flat floor.
+struct AutomaticLabels {
+  std::vector<float> contacts;  // [frames * 4], left heel, left toe, right heel, right toe
+  features::ContactDiagnostics diagnostics;
+  std::vector<float> gait;      // [frames * 5], stand, walk, jog, jump, crouch
+};
+AutomaticLabels ComputeAutomaticLabels(const CanonicalClip& clip, const formats::LabelsConfig& labels);
 
 }  // namespace mocapforge::pipeline
