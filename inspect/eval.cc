@@ -278,6 +278,19 @@ Status EvaluateReference(const Reference& ref, const EvalOptions& options, const
   return Status::Ok();
 }
 
+// Reads `path` as far as its skeleton and compares it with the reference's.
+Status CheckSkeleton(const std::string& path, const SkeletonShape& reference, const std::string& reference_source,
+                     formats::BvhReader* reader) {
+  formats::BvhFile file;
+  features::Skeleton skeleton;
+  if (Status s = reader->Read(path, &file); !s.ok()) return s;
+  if (Status s = features::BuildSkeleton(file, path, &skeleton); !s.ok()) return s;
+  const std::string diff = SkeletonDifference(ShapeOf(skeleton), reference);
+  if (diff.empty()) return Status::Ok();
+  return Status::Error(ErrorKind::kBadInput,
+                       path + ": the skeleton does not match the reference's (" + reference_source + "): " + diff);
+}
+
 }  // namespace
 
 Status EvalOptions::Check() const {
@@ -350,16 +363,15 @@ Status RunEval(const EvalOptions& options, EvalReport* report) {
     if (std::find(files.begin(), files.end(), m) == files.end()) files.push_back(m);
   }
   formats::BvhReader reader;
+  if (!skeleton_source.empty()) {
+    // Before ingest, so that a foreign skeleton is named as such rather than as a profile error.
+    for (const std::string& path : files) {
+      if (Status s = CheckSkeleton(path, skeleton, skeleton_source, &reader); !s.ok()) return s;
+    }
+  }
   std::vector<std::string> skipped;
   Status s = IngestEach(ref.config, files, scratch.path() + "/motion", true, options.threads, &skipped,
                         [&](const pipeline::CanonicalClip& clip) {
-                          if (!skeleton_source.empty()) {
-                            const std::string diff = SkeletonDifference(ShapeOf(clip.skeleton), skeleton);
-                            if (!diff.empty()) {
-                              return Status::Error(ErrorKind::kBadInput, clip.source + ": the skeleton does not match the reference's (" +
-                                                                             skeleton_source + "): " + diff);
-                            }
-                          }
                           EvalSums sums;
                           EvalColumn column;
                           column.name = fs::path(clip.source).filename().string();
