@@ -1,10 +1,6 @@
-// `mocapforge eval` (docs/eval.md): motion produced by a controller (BVH files) measured as the
-// MCS-T paper does, side by side with the same figures for the reference captures of a config
-// or of a built dataset. Every clip goes through the pipeline's own ingest (canonical units,
-// Y up, the config's frame rate) into a scratch directory that is removed afterwards, and gets
-// the label stage's automatic contacts and gait; nothing the user owns is written.
-// Units: degrees per second, metres, m/s, shares in [0, 1]. Not thread-safe (one run at a time;
-// the ingest inside runs its own OpenMP loop).
+// `mocapforge eval` (docs/eval.md): BVH files measured as the MCS-T paper does, beside a config's
+// or dataset's reference captures, each through the pipeline's own ingest (in a scratch directory,
+// removed after) and automatic labels. Canonical space; deg/s, m, m/s. One run at a time.
 #pragma once
 
 #include <optional>

@@ -9,6 +9,9 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
+// Depths below this are rounding (a pose resampled by slerp moves by 1e-16 m), not penetration.
+constexpr double kBelowTolerance_m = 1e-6;
+
 double Ratio(double num, long den) { return den > 0 ? num / static_cast<double>(den) : kNaN; }
 
 }  // namespace
@@ -113,7 +116,7 @@ void AddPenetration(std::span<const Eigen::Vector3d> points, std::span<const dou
     const double depth = std::max(0.0, ground[i] - points[i].y());
     sums->depth_sum += depth;
     sums->depth_max = std::max(sums->depth_max, depth);
-    sums->below_samples += depth > 0.0;
+    sums->below_samples += depth > kBelowTolerance_m;
     ++sums->depth_samples;
   }
 }

@@ -34,7 +34,7 @@ struct EvalSums {
   double depth_sum = 0.0;          // m
   double depth_max = 0.0;          // m
   long depth_samples = 0;          // foot point samples with a ground below them
-  long below_samples = 0;          // ... of which below the ground
+  long below_samples = 0;          // ... of which more than 1 um below the ground
   long off_terrain_samples = 0;    // foot point samples with no ground under them (NaN)
   std::array<long, features::kContactJoints> contact_frames{};  // per contact joint
   std::array<long, 2> foot_down_frames{};                       // left, right: heel or toe
