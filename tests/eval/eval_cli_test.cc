@@ -176,6 +176,26 @@ TEST(EvalCli, ConstantRateGivesTheExactValueAtEveryFrameRate) {
   }
 }
 
+// The reference pools its clips by adding sums: with two clips of equal length and skeleton its
+// joint angle update is the mean of theirs, and its counts are their sums.
+TEST(EvalCli, ReferencePoolsItsClips) {
+  const TempDir dir;
+  const std::string constant = ConstantRate(dir, 60.0);
+  const std::string path = dir.Write("two.toml", "[input]\nfiles = [\"" + kCapture + "\", \"" + constant +
+                                                     "\"]\nprofile = \"" + kSamples + "/profiles/cmu31.toml\"\n");
+  const nlohmann::json j = EvalJson({kCapture, constant, "--reference", path});
+  ASSERT_EQ(j["motion"].size(), 2u);
+  const nlohmann::json &a = j["motion"][0], &b = j["motion"][1], &ref = j["reference"];
+  ASSERT_EQ(a["frames"], b["frames"]);
+  EXPECT_EQ(ref["clips"], 2);
+  EXPECT_EQ(ref["frames"].get<long>(), a["frames"].get<long>() + b["frames"].get<long>());
+  EXPECT_EQ(ref["contact_samples"].get<long>(), a["contact_samples"].get<long>() + b["contact_samples"].get<long>());
+  EXPECT_NEAR(ref["joint_angle_update_dps"].get<double>(),
+              (a["joint_angle_update_dps"].get<double>() + b["joint_angle_update_dps"].get<double>()) / 2.0, 1e-9);
+  EXPECT_NEAR(ref["gait_share"]["stand"].get<double>(),
+              (a["gait_share"]["stand"].get<double>() + b["gait_share"]["stand"].get<double>()) / 2.0, 1e-12);
+}
+
 TEST(EvalCli, BuiltDatasetAsTheReference) {
   const TempDir dir;
   std::string config;
@@ -260,6 +280,15 @@ TEST(EvalCli, TerrainAboveTheFeetIsPenetrated) {
   }
   EXPECT_GT(p["mean_m"].get<double>(), 1.0) << p.dump() << " off " << off;
   EXPECT_NEAR(p["share_below"].get<double>(), 1.0, 1e-12);
+
+  // The same as a mesh: one quad at y = 2 m over x, z in [-50, 50] m; every foot point is over it.
+  const std::string mesh = dir.Write("raised.obj", "v -50 2 -50\nv 50 2 -50\nv 50 2 50\nv -50 2 50\nf 1 4 3 2\n");
+  const nlohmann::json k = EvalJson({kCapture, "--terrain", mesh});
+  const nlohmann::json& q = k["motion"][0]["penetration"];
+  EXPECT_EQ(q["off_terrain_samples"], 0);
+  EXPECT_NEAR(q["share_below"].get<double>(), 1.0, 1e-12);
+  EXPECT_GT(q["mean_m"].get<double>(), 1.0);
+  EXPECT_GT(q["max_m"].get<double>(), q["mean_m"].get<double>());
 }
 
 }  // namespace
