@@ -14,6 +14,7 @@ add_executable(mocapforge
   command_view.cc
   command_terrain.cc
   command_slurm.cc
+  command_eval.cc
   stage_log.cc
   output.cc
 )

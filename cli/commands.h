@@ -34,6 +34,8 @@ void AddRenderCommand(CLI::App& root, std::vector<Command>* commands);
 void AddViewCommand(CLI::App& root, std::vector<Command>* commands);
 void AddTerrainCommand(CLI::App& root, std::vector<Command>* commands);
 void AddSlurmCommand(CLI::App& root, std::vector<Command>* commands);
+void AddEvalCommand(CLI::App& root, std::vector<Command>* commands);
+
 // One of the table of cli/command_stage.cc: "ingest", "features", "build" or "shard".
 void AddStageCommand(CLI::App& root, std::string_view name, std::vector<Command>* commands);
 

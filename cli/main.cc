@@ -65,6 +65,7 @@ int Main(int argc, char** argv) {
   AddViewCommand(app, &commands);
   AddTerrainCommand(app, &commands);
   AddSlurmCommand(app, &commands);
+  AddEvalCommand(app, &commands);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

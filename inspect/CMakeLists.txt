@@ -14,6 +14,9 @@ add_library(mocapforge_inspect STATIC
   render_load.cc
   view.cc
   view_page_js.cc
+  eval.cc
+  eval_measures.cc
+  eval_output.cc
 )
 target_link_libraries(mocapforge_inspect
   PUBLIC mocapforge_pipeline nlohmann_json::nlohmann_json

@@ -464,4 +464,10 @@ Status EvaluateLabels(const formats::Config& config, const RunOptions& options,
   return Status::Ok();
 }
 
+// ---- Exposed for `mocapforge eval` --------------------------------------------------------
+AutomaticLabels ComputeAutomaticLabels(const CanonicalClip& clip, const LabelOptions& labels) {
+  Automatic a = ComputeAutomatic(clip, labels);
+  return {std::move(a.contacts), a.diagnostics, std::move(a.gait)};
+}
+
 }  // namespace mocapforge::pipeline
