@@ -8,3 +8,9 @@ add_test(NAME layering
 add_test(NAME layering_selftest
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_layering.py --self-test)
 set_tests_properties(layering layering_selftest PROPERTIES LABELS layering)
+
+# The size limits of the product code (scripts/check_sizes.py): no file over 900 lines, no
+# function over 150, so a long function is split when it is written, not found by a review.
+add_test(NAME code_sizes
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_sizes.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(code_sizes PROPERTIES LABELS layering)
