@@ -1,6 +1,6 @@
 // Skeleton profiles: name tokens, inference on synthetic skeletons in every common naming
 // style (exact roles, pairs and groups), missing roles, the profile TOML (round trip, partial
-// files, errors with file:line:column) and inference on the shared corpus.
+// files, errors with file:line:column) and inference on the corpus in tests/data/corpus.
 #include "features/profile.h"
 
 #include <gtest/gtest.h>
@@ -862,7 +862,7 @@ TEST(ProfileToml, SampleCmu31EqualsInference) {
 }
 
 // ------------------------------------------------------------------------------------------
-// The shared corpus.
+// The corpus in tests/data/corpus.
 
 Skeleton ReadSkeleton(const std::string& path) {
   formats::BvhReader reader;

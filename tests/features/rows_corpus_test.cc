@@ -1,4 +1,4 @@
-// Training rows (features/rows.h) of every clip of ../shared/corpus and of its mirror image,
+// Training rows (features/rows.h) of every clip of tests/data/corpus and of its mirror image,
 // through the ingest and label stages (real contacts, gait and phase), on flat ground as the
 // feature stage does before terrain fitting: mcst for every clip, pfnn for the 31-joint CMU
 // clip. Invariants that hold for any motion: finite values, the row range, block shapes,

@@ -98,7 +98,7 @@ TEST(ConfigTest, DefaultsOfTheStruct) {
   EXPECT_EQ(c.input.up, UpAxis::kY);
   EXPECT_EQ(c.input.fps, 60.0);
   EXPECT_FALSE(c.input.mirror);
-  // Contact speeds measured on ../shared/corpus (docs/labels.md): the heel (ankle) joint swings
+  // Contact speeds measured on the real corpus (docs/labels.md): the heel (ankle) joint swings
   // about the heel while it is down, the toe joint rolls at push-off; they have their own values.
   EXPECT_EQ(c.labels.contact_velocity_mps, 0.8);
   EXPECT_EQ(c.labels.contact_height_m, 0.05);

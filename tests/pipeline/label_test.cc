@@ -1,4 +1,4 @@
-// The label stage (pipeline/label.h) end to end on a temporary copy of ../shared/corpus, as the
+// The label stage (pipeline/label.h) end to end on a temporary copy of tests/data/corpus, as the
 // label issue's done-when: walking clips mostly walk, the running clip mostly jog, the waving
 // clip mostly stand, realistic duty factors, mirrored clips with their feet swapped, the
 // labels fields of report.json; the cache (a second run does nothing; `contacts --velocity V`

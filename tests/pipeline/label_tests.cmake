@@ -1,4 +1,4 @@
-# The label stage on a copy of the shared corpus (gait shares, duty factors, mirrors, report,
+# The label stage on a copy of tests/data/corpus (gait shares, duty factors, mirrors, report,
 # cache, `contacts`, `label --eval`); include()d from tests/pipeline/CMakeLists.txt. It also
 # runs the mocapforge binary.
 add_executable(label_test label_test.cc)
