@@ -2,7 +2,8 @@
 // dataset: summary (clips, rows per split, shards, bytes, layout), the layout's blocks with their
 // statistics, a histogram per block of its normalised values (inline SVG), the per-clip table of
 // report.json (status and skip reasons, rows, contact duty factors, gait shares, terrain residuals)
-// and a few render SVGs embedded as data: URIs. Inline CSS, no script, no external resource; every
+// and a few render SVGs embedded as data: URIs. Inline CSS, no script, no external resource but
+// a "play in 3D" link beside a render whose viewer page (inspect/view.h) sits next to it; every
 // text from the files is HTML-escaped. Reads the shards in row blocks (inspect/dataset_stats.h):
 // two passes, bounded memory. Not thread-safe (HDF5).
 #pragma once
