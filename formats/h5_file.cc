@@ -22,9 +22,11 @@
 namespace mocapforge::formats {
 namespace {
 
-// Silences the HDF5 C library's own error printing once; our messages replace it.
+// Silences the HDF5 C library's own error printing; our messages replace it. Debian's HDF5 is
+// built thread-safe, and there the printing setting belongs to each thread: once per thread,
+// or a reader used on an OpenMP worker prints HDF5-DIAG stacks for a missing attribute.
 void QuietHdf5() {
-  static const bool once = [] {
+  static thread_local const bool once = [] {
     H5::Exception::dontPrint();
     return true;
   }();
@@ -40,6 +42,7 @@ Status H5Error(ErrorKind kind, const std::string& path, const std::string& what,
 // Runs fn, turning HDF5 exceptions into a Status.
 Status Guard(ErrorKind kind, const std::string& path, const std::string& what,
              const std::function<Status()>& fn) {
+  QuietHdf5();
   try {
     return fn();
   } catch (const H5::Exception& e) {
