@@ -33,9 +33,11 @@ namespace fs = std::filesystem;
 namespace {
 
 // Bumped whenever shards computed from the same inputs change (shards-2: the split over the
-// clips that have rows).
-constexpr const char* kShardAlgorithm = "shards-2";
-constexpr std::uint64_t kChunkBytes = 1 << 20;
+// clips that have rows; shards-3: uncompressed chunks just over the 1 MiB chunk cache).
+constexpr const char* kShardAlgorithm = "shards-3";
+// HDF5's default chunk cache per open dataset (h5py's too): 1 MiB. ChunkRows sizes chunks
+// against it (docs/format.md, "Chunks").
+constexpr std::uint64_t kChunkCacheBytes = 1 << 20;
 
 // splitmix64: a small, fully specified generator, so shuffles are the same everywhere.
 std::uint64_t SplitMix(std::uint64_t* state) {
@@ -116,9 +118,17 @@ struct Buffer {
   }
 };
 
+// Rows per chunk when output.chunk_rows is 0. Uncompressed: the fewest rows whose chunk is
+// larger than the default chunk cache, so that HDF5 reads a random single row straight from the
+// file instead of pulling its whole chunk through the cache (measured with h5py: 30-35k random
+// rows/s against 0.7-3.5k for chunks just under 1 MiB; bench/read/bench_chunks.py). Compressed:
+// a chunk is always decompressed whole, so it stays within the cache, where the next read of a
+// neighbouring row finds it.
 std::uint64_t ChunkRows(const formats::OutputConfig& out, int columns) {
   if (out.chunk_rows > 0) return static_cast<std::uint64_t>(out.chunk_rows);
-  return std::max<std::uint64_t>(1, kChunkBytes / (4 * static_cast<std::uint64_t>(std::max(1, columns))));
+  const std::uint64_t row_bytes = 4 * static_cast<std::uint64_t>(std::max(1, columns));
+  if (out.compression_level == 0) return kChunkCacheBytes / row_bytes + 1;
+  return std::max<std::uint64_t>(1, kChunkCacheBytes / row_bytes);
 }
 
 // Chunks of compressed datasets are filtered on all threads (formats::ChunkOptions::parallel).
