@@ -328,6 +328,9 @@ void ClipFitter::FitOne(SegmentWork* w, int fit_threads) const {
   if (fit_) {
     terrain::FitOptions fo;
     fo.k = options_.variants;
+    // The pruning passes keep at least the variants asked for (terrain.variants up to
+    // patch_count is a valid config; the default 192 candidates would be too few past it).
+    fo.coarse_keep = std::max(fo.coarse_keep, fo.k);
     fo.flat_threshold_m = options_.flat_threshold_m;
     terrain::FitRunOptions run;
     run.threads = fit_threads;

@@ -271,6 +271,20 @@ TEST(TerrainStage, FitsUserHeightmapsFromTheConfig) {
   }
 }
 
+// More variants than the fitter's default 192 pruning candidates (a valid config: variants may
+// go up to patch_count): every clip gets them all, not the internal "coarse_keep must be >= k".
+TEST(TerrainStage, MoreVariantsThanThePruningKeepsAreFitted) {
+  TempDir dir("terrain");
+  const formats::Config config = Load(WriteConfig(
+      dir, "mode = \"fit\"\nvariants = 200\npatch_count = 400\nflat_threshold_m = 0.0\n"));
+  const PipelineResult r = RunStages(config, Stage::kTerrain);
+  ASSERT_FALSE(r.terrain.clips.empty());
+  for (const TerrainedClip& c : r.terrain.clips) {
+    ASSERT_TRUE(c.ok) << c.reason;
+    EXPECT_EQ(c.variants, 200);
+  }
+}
+
 TEST(TerrainGenerate, DeterministicForASeed) {
   TempDir dir("terrain");
   auto run = [&](const std::string& out, int seed) {
