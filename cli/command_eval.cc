@@ -11,6 +11,7 @@
 
 #include "cli/commands.h"
 #include "inspect/eval.h"
+#include "pipeline/run_options.h"
 
 namespace mocapforge::cli {
 namespace {
@@ -55,8 +56,8 @@ void AddEvalCommand(CLI::App& root, std::vector<Command>* commands) {
   app->add_option("--terrain-cell", args->cell_m, "Heightmap cell size, m (default: the config's terrain.cell_m, 0.1)");
   app->add_option("--terrain-scale", args->height_scale,
                   "Heightmap metres per stored unit (default: the config's terrain.height_scale, 1)");
-  app->add_option("-j,--threads", args->options.threads, "Ingest threads (default: all cores)")
-      ->check(CLI::NonNegativeNumber);
+  app->add_option("-j,--threads", args->options.threads, "Ingest threads, at most 256 (default: all cores)")
+      ->check(CLI::Range(0, pipeline::kMaxThreads));
   app->add_flag("--json", args->json, "Print JSON (fields in docs/eval.md) instead of the table");
   commands->push_back({app, [args] { return RunEval(*args); }});
 }

@@ -12,8 +12,8 @@ int ReportError(const Status& status) {
 }
 
 void AddRunOptions(CLI::App* app, pipeline::RunOptions* options) {
-  app->add_option("-j,--threads", options->threads, "Worker threads (default: all cores)")
-      ->check(CLI::NonNegativeNumber);
+  app->add_option("-j,--threads", options->threads, "Worker threads, at most 256 (default: all cores)")
+      ->check(CLI::Range(0, pipeline::kMaxThreads));
   app->add_flag("--force", options->force, "Redo every clip, ignoring the work-directory cache");
   app->add_flag("--strict", options->strict, "Fail (exit code 3) on the first bad clip");
   app->add_flag("-q,--quiet", options->quiet, "No progress or skip lines on stderr");

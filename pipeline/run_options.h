@@ -10,8 +10,12 @@
 
 namespace mocapforge::pipeline {
 
+// The most threads a run takes (-j): more is a usage error, not a libgomp failure to create
+// them (docs/cli.md).
+inline constexpr int kMaxThreads = 256;
+
 struct RunOptions {
-  int threads = 0;      // 0: OpenMP's default
+  int threads = 0;      // 0: OpenMP's default; at most kMaxThreads
   bool force = false;   // redo every clip
   bool strict = false;  // the first bad clip fails the run (exit code 3)
   bool quiet = false;   // no progress lines on stderr

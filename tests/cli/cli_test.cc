@@ -353,6 +353,9 @@ TEST(CliErrors, UsageErrorsAreExitTwo) {
       {"fk", "-o", dir / "out.h5"},
       {"fk", good, "-o"},
       {"--bogus"},
+      {"build", dir / "none.toml", "-j", "40000"},  // above pipeline::kMaxThreads (256)
+      {"build", dir / "none.toml", "-j", "100000"},
+      {"label", dir / "none.toml", "-j", "-1"},
   };
   for (const auto& args : cases) {
     const RunResult r = RunMocapforge(args);
@@ -360,6 +363,8 @@ TEST(CliErrors, UsageErrorsAreExitTwo) {
     EXPECT_NE(r.err, "") << Describe(args, r);
   }
   EXPECT_EQ(dir.Entries(), (std::vector<std::string>{"good.bvh"}));
+  const RunResult big = RunMocapforge({"build", dir / "none.toml", "-j", "40000"});
+  EXPECT_NE(big.err.find("--threads: Value 40000 not in range 0 to 256"), std::string::npos) << big.err;
 }
 
 // The subcommands listed by the top-level --help (so commands added later are covered too).
